@@ -1,0 +1,102 @@
+//! A sparse primal-dual interior-point solver for nonlinear programs, after Wächter & Biegler
+//! (2006) and coin-or/Ipopt: barrier subproblems, filter line search with second-order
+//! corrections, inertia correction driven by a sparse LDLᵀ factorization (faer), and a
+//! feasibility restoration phase. It knows nothing of robots.
+//!
+//! ```no_run
+//! # use solver::{Problem, Settings, Solver};
+//! # fn demo(problem: &dyn Problem) {
+//! let solution = Solver::new(Settings::default()).unwrap().solve(problem, None);
+//! println!("{:?} f = {} after {} iterations", solution.status, solution.objective,
+//!          solution.stats.iterations);
+//! # }
+//! ```
+
+mod problem;
+
+pub use problem::{EvalError, EvalResult, Problem};
+
+use std::time::Duration;
+
+/// How a solve ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Status {
+    /// The scaled optimality error is below `tol` (and the unscaled tests hold).
+    Solved,
+    /// The acceptable-level test held for `acceptable_iter` consecutive iterations.
+    SolvedToAcceptableLevel,
+    /// The restoration phase converged to a stationary point of the infeasibility.
+    LocalInfeasibility,
+    /// `max_iter` iterations without convergence.
+    MaxIterations,
+    /// `max_wall_time` exceeded.
+    MaxWallTime,
+    /// The iterates grew beyond `diverging_iterates_tol` (e.g. an unbounded problem).
+    DivergingIterates,
+    /// An evaluation failed or returned NaN/Inf and cutting the step back did not help.
+    EvaluationError,
+    /// The linear algebra or the line search could not make progress.
+    NumericalTrouble,
+}
+
+impl Status {
+    /// `Solved` or `SolvedToAcceptableLevel`.
+    pub fn is_success(self) -> bool {
+        matches!(self, Status::Solved | Status::SolvedToAcceptableLevel)
+    }
+}
+
+/// A primal-dual point to start from (all vectors in the problem's own, unscaled terms).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct WarmStart {
+    /// Primal point (length `n`).
+    pub x: Vec<f64>,
+    /// Constraint multipliers (length `m`).
+    pub lambda: Vec<f64>,
+    /// Multipliers of the lower and upper variable bounds (length `n` each, `>= 0`).
+    pub z_lower: Vec<f64>,
+    pub z_upper: Vec<f64>,
+}
+
+/// Counters and timers of one solve.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Statistics {
+    pub iterations: usize,
+    pub wall_time: Duration,
+    /// Time spent in the problem's callbacks.
+    pub function_evaluation_time: Duration,
+    /// Time spent in the numeric factorization and solves of the KKT system.
+    pub factorization_time: Duration,
+    /// Final unscaled primal infeasibility (max-norm of the constraint violation).
+    pub primal_infeasibility: f64,
+    /// Final unscaled dual infeasibility (max-norm of the Lagrangian gradient).
+    pub dual_infeasibility: f64,
+}
+
+/// The outcome of a solve: a status and the best iterate found, never a panic.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    pub status: Status,
+    /// Final (or best) primal point.
+    pub x: Vec<f64>,
+    pub objective: f64,
+    /// `c(x)` at the returned point.
+    pub constraints: Vec<f64>,
+    /// Constraint multipliers, IPOPT's sign convention (`grad f + J^T lambda - z_L + z_U = 0`).
+    pub lambda: Vec<f64>,
+    pub z_lower: Vec<f64>,
+    pub z_upper: Vec<f64>,
+    pub stats: Statistics,
+}
+
+impl Solution {
+    /// The point as a warm start for a neighbouring problem.
+    pub fn warm_start(&self) -> WarmStart {
+        WarmStart {
+            x: self.x.clone(),
+            lambda: self.lambda.clone(),
+            z_lower: self.z_lower.clone(),
+            z_upper: self.z_upper.clone(),
+        }
+    }
+}
