@@ -12,9 +12,14 @@
 //! # }
 //! ```
 
+mod ipm;
 mod problem;
+mod settings;
 
 pub use problem::{EvalError, EvalResult, Problem};
+pub use settings::{
+    HessianApproximation, KktOrdering, MuStrategy, ScalingMethod, Settings, SettingsError,
+};
 
 use std::time::Duration;
 
@@ -37,6 +42,9 @@ pub enum Status {
     EvaluationError,
     /// The linear algebra or the line search could not make progress.
     NumericalTrouble,
+    /// The problem's data are inconsistent (e.g. `x_L > x_U`, wrong structure indices,
+    /// a limited-memory Hessian missing for a problem without one); nothing was solved.
+    InvalidProblem,
 }
 
 impl Status {
@@ -87,6 +95,37 @@ pub struct Solution {
     pub z_lower: Vec<f64>,
     pub z_upper: Vec<f64>,
     pub stats: Statistics,
+    /// One entry per iteration (iteration 0 is the start point), the columns of IPOPT's log.
+    pub history: Vec<IterationLog>,
+    /// A human-readable reason when `status` is not a success (empty otherwise).
+    pub message: String,
+}
+
+/// One line of the per-iteration log, in IPOPT's columns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IterationLog {
+    /// Iteration number (0 = start point).
+    pub iter: usize,
+    /// Whether the iteration belongs to the feasibility restoration phase (IPOPT prints `r`).
+    pub restoration: bool,
+    /// Unscaled objective `f(x)`.
+    pub objective: f64,
+    /// Max-norm of the (scaled) constraint violation, including slack rows.
+    pub inf_pr: f64,
+    /// Max-norm of the (scaled) gradient of the Lagrangian.
+    pub inf_du: f64,
+    /// log10 of the barrier parameter μ.
+    pub lg_mu: f64,
+    /// Max-norm of the primal step (0 at iteration 0).
+    pub d_norm: f64,
+    /// log10 of the Hessian perturbation δ_w (`f64::NEG_INFINITY` when none).
+    pub lg_rg: f64,
+    /// Step size of the bound multipliers.
+    pub alpha_du: f64,
+    /// Step size of the primal variables.
+    pub alpha_pr: f64,
+    /// Number of backtracking trials of the line search.
+    pub ls: usize,
 }
 
 impl Solution {
@@ -98,5 +137,31 @@ impl Solution {
             z_lower: self.z_lower.clone(),
             z_upper: self.z_upper.clone(),
         }
+    }
+}
+
+/// The interior-point solver: validated settings, reusable for many solves.
+#[derive(Debug, Clone)]
+pub struct Solver {
+    settings: Settings,
+}
+
+impl Solver {
+    /// Validates `settings` (see [`Settings::validate`]).
+    pub fn new(settings: Settings) -> Result<Solver, SettingsError> {
+        settings.validate()?;
+        Ok(Solver { settings })
+    }
+
+    /// The settings this solver runs with.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// Solves `problem` from its initial point, or from `warm_start` when given (its `x`
+    /// always; its multipliers when `settings.warm_start_init_point`). Never panics: any
+    /// failure is reported through [`Solution::status`] with the best iterate found.
+    pub fn solve(&self, problem: &dyn Problem, warm_start: Option<&WarmStart>) -> Solution {
+        ipm::solve(&self.settings, problem, warm_start)
     }
 }

@@ -62,6 +62,8 @@ pub trait Problem {
         values: &mut [f64],
     ) -> EvalResult {
         let _ = (x, sigma, lambda, values);
-        Err(EvalError("no exact Hessian; use a limited-memory Hessian".into()))
+        Err(EvalError(
+            "no exact Hessian; use a limited-memory Hessian".into(),
+        ))
     }
 }
