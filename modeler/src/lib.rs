@@ -1,1 +1,4 @@
-pub fn _placeholder() {}
+//! modeler: model files -> symbolic planar multibody -> Euler-Lagrange terms, contact
+//! kinematics and their derivatives.
+
+pub mod expr;
