@@ -29,6 +29,9 @@ pub enum ExprError {
         index: usize,
         given: usize,
     },
+    /// Text given to [`super::Arena::parse`] is not an expression.
+    #[error("column {column}: {message}")]
+    Parse { column: usize, message: String },
     /// An output slice had the wrong length.
     #[error("output slice has length {given}, expected {expected}")]
     OutputLength { given: usize, expected: usize },

@@ -12,7 +12,10 @@
 //!   [`Program`] for many outputs at many points),
 //! - exact differentiation ([`Arena::diff`], memoized), gradients, Jacobians, Hessians,
 //! - substitution ([`Arena::substitute`]),
-//! - printing as plain math and LaTeX ([`Arena::to_plain`], [`Arena::to_latex`]).
+//! - a canonical form that applies `sin^2 + cos^2 = 1` ([`Arena::canonical`]), so that
+//!   "is this the paper's matrix?" is an id comparison,
+//! - printing as plain math and LaTeX ([`Arena::to_plain`], [`Arena::to_latex`]), and a
+//!   reader for the plain form ([`Arena::parse`]).
 //!
 //! Mechanics (bodies, joints, Lagrangians) is not here; this module only knows algebra.
 //!
@@ -23,10 +26,13 @@
 //! first such error, so code building from untrusted input should call it.
 
 mod arena;
+mod canonical;
 mod construct;
 mod diff;
 mod error;
 mod eval;
+mod order;
+mod parse;
 mod print;
 mod rational;
 mod substitute;
