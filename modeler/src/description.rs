@@ -348,7 +348,9 @@ impl Checker<'_> {
             };
             self.err(offset, format!("in {what}: {}", e.message))
         })?;
-        if dim != expected {
+        // The constant zero is a zero of any unit.
+        let zero = matches!(formula, Formula::Number(n) if n.num == 0);
+        if dim != expected && !zero {
             return Err(self.err(
                 start,
                 format!(

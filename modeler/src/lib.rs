@@ -2,3 +2,10 @@
 //! kinematics and their derivatives.
 
 pub mod expr;
+
+// Model files and mechanics (engineer `mech`).
+pub mod description;
+pub mod error;
+pub mod formula;
+pub mod schema;
+pub mod units;
