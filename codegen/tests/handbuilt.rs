@@ -1,0 +1,195 @@
+//! The generator on a hand-built cart-pole spec (no model file): structure of the output,
+//! determinism, and clear errors for bad specs.
+
+use codegen::lower::{symbol, Lowering};
+use codegen::{generate_module, BlockSpec, FunctionSpec, ModelSpec, ParamSpec, SpecError};
+use modeler::expr::Arena;
+use std::collections::BTreeMap;
+
+/// Cart (coordinate `s`) with a point-mass pendulum (angle `phi` from hanging down).
+pub fn cart_pole() -> ModelSpec {
+    let mut a = Arena::new();
+    let [s, phi, sd, phid, mc, mp, l, g, fx] =
+        ["s", "phi", "s_d", "phi_d", "m_c", "m_p", "l", "g", "F_x"].map(|n| a.symbol(n));
+    let sym = |a: &Arena, e| a.as_symbol(e).unwrap();
+    let (sph, cph) = (a.sin(phi), a.cos(phi));
+    let mtot = a.add(mc, mp);
+    let mpl = a.mul(mp, l);
+    let m01 = a.mul(mpl, cph);
+    let l2 = a.square(l);
+    let m11 = a.mul(mp, l2);
+    let pd2 = a.square(phid);
+    let t = a.product(&[mpl, sph, pd2]);
+    let b0 = a.neg(t);
+    let zero = a.zero();
+    let g1 = a.product(&[mpl, g, sph]);
+    // Function `tip`: pendulum tip position and a force-weighted sum.
+    let lsin = a.mul(l, sph);
+    let x = a.add(s, lsin);
+    let lcos = a.mul(l, cph);
+    let z = a.neg(lcos);
+    let work = a.mul(fx, x);
+    let outs = [x, z, work];
+    let args = [sym(&a, s), sym(&a, phi), sym(&a, fx)];
+    let ws: Vec<_> = (0..3).map(|i| a.symbol(&format!("w_{i}"))).collect();
+    let mut jac = Vec::new();
+    for (r, o) in outs.iter().enumerate() {
+        for (c, v) in args.iter().enumerate() {
+            let d = a.diff(*o, *v);
+            if !a.is_zero(d) {
+                jac.push((r, c, d));
+            }
+        }
+    }
+    let terms: Vec<_> = outs.iter().zip(&ws).map(|(o, w)| a.mul(*o, *w)).collect();
+    let lag = a.sum(&terms);
+    let mut hess = Vec::new();
+    for r in 0..3 {
+        for c in 0..=r {
+            let d1 = a.diff(lag, args[c]);
+            let d = a.diff(d1, args[r]);
+            if !a.is_zero(d) {
+                hess.push((r, c, d));
+            }
+        }
+    }
+    let mut lw = Lowering::new(&a);
+    let mut low = |e| lw.lower(e).unwrap();
+    let mass_matrix = vec![vec![low(mtot), low(m01)], vec![low(m01), low(m11)]];
+    let bias = vec![low(b0), low(zero)];
+    let gravity = vec![low(zero), low(g1)];
+    let outputs = ["x", "z", "work"]
+        .iter()
+        .zip(outs)
+        .map(|(n, o)| (n.to_string(), low(o)))
+        .collect();
+    let jacobian = jac.iter().map(|&(r, c, e)| (r, c, low(e))).collect();
+    let hessian = hess.iter().map(|&(r, c, e)| (r, c, low(e))).collect();
+    let graph = lw.finish();
+    let param = |n: &str, unit: &str, v: f64, e| ParamSpec {
+        name: n.into(),
+        unit: unit.into(),
+        default: v,
+        doc: format!("the {n}"),
+        symbol: symbol(sym(&a, e)),
+    };
+    let mut named = vec![s, phi, sd, phid, mc, mp, l, g, fx];
+    named.extend(&ws);
+    let symbol_names: BTreeMap<_, _> = named
+        .iter()
+        .map(|e| {
+            let id = sym(&a, *e);
+            (symbol(id), a.symbol_name(id).to_string())
+        })
+        .collect();
+    ModelSpec {
+        name: "cart_pole".into(),
+        source: "tests/cart_pole.toml".into(),
+        doc: "A cart with a pendulum.".into(),
+        source_text: "# not a real model file\n".into(),
+        graph,
+        coordinates: vec!["s".into(), "phi".into()],
+        q: vec![symbol(sym(&a, s)), symbol(sym(&a, phi))],
+        qd: vec![symbol(sym(&a, sd)), symbol(sym(&a, phid))],
+        reduced: true,
+        params: vec![
+            param("m_c", "kg", 1.0, mc),
+            param("m_p", "kg", 0.5, mp),
+            param("l", "m", 0.75, l),
+            param("g", "m/s^2", 9.81, g),
+        ],
+        points: vec!["tip".into()],
+        spine: None,
+        mass_matrix,
+        bias,
+        gravity,
+        functions: vec![FunctionSpec {
+            name: "tip".into(),
+            doc: "Tip position (m) and the work-like `F_x * x` (J).".into(),
+            blocks: vec![
+                BlockSpec {
+                    name: "Q".into(),
+                    elements: vec![
+                        ("s".into(), symbol(args[0])),
+                        ("phi".into(), symbol(args[1])),
+                    ],
+                },
+                BlockSpec {
+                    name: "F".into(),
+                    elements: vec![("F_x".into(), symbol(args[2]))],
+                },
+            ],
+            outputs,
+            jacobian,
+            hessian_weights: ws.iter().map(|w| symbol(sym(&a, *w))).collect(),
+            hessian,
+        }],
+        symbol_names,
+    }
+}
+
+#[test]
+fn module_has_the_promised_items_and_is_deterministic() {
+    let spec = cart_pole();
+    let a = generate_module(&spec, "0123").unwrap();
+    let b = generate_module(&cart_pole(), "0123").unwrap();
+    assert_eq!(a, b);
+    for needle in [
+        "// @generated by codegen",
+        "// input-fingerprint: 0123",
+        "pub mod cart_pole",
+        "pub struct Params",
+        "pub fn mass_matrix(",
+        "pub fn bias(",
+        "pub fn gravity(",
+        "pub fn tip(",
+        "pub fn tip_jacobian(",
+        "pub fn tip_hessian(",
+        "pub static INFO: crate::model::ModelInfo",
+        "pub struct CartPole;",
+        "impl crate::model::Model for CartPole",
+        ".sin_cos()",
+    ] {
+        assert!(a.contains(needle), "missing {needle:?} in\n{a}");
+    }
+    assert_eq!(codegen::recorded_fingerprint(&a), Some("0123"));
+}
+
+#[test]
+fn bad_specs_give_clear_errors() {
+    let mut s = cart_pole();
+    s.params[1].name = "m_c".into();
+    let e = generate_module(&s, "").unwrap_err().to_string();
+    assert!(e.contains("parameter `m_c` is defined twice"), "{e}");
+
+    let mut s = cart_pole();
+    let o = s.functions[0].outputs[0].1;
+    s.functions[0].hessian.push((0, 1, o));
+    let e = generate_module(&s, "").unwrap_err().to_string();
+    assert!(e.contains("above the diagonal"), "{e}");
+
+    let mut s = cart_pole();
+    let o = s.functions[0].outputs[0].1;
+    s.functions[0].jacobian.push((7, 0, o));
+    let e = generate_module(&s, "").unwrap_err().to_string();
+    assert!(e.contains("(7, 0) is out of range"), "{e}");
+
+    let mut s = cart_pole();
+    s.name = "fn".into();
+    assert!(matches!(
+        generate_module(&s, ""),
+        Err(codegen::CodegenError::Spec(SpecError::BadIdentifier { .. }))
+    ));
+
+    // A Hessian that uses a weight the function does not bind.
+    let mut s = cart_pole();
+    s.functions[0].hessian_weights.swap(0, 1);
+    s.functions[0].hessian_weights.pop();
+    let e = generate_module(&s, "").unwrap_err().to_string();
+    assert!(e.contains("Hessian weights for 3 outputs"), "{e}");
+
+    let mut s = cart_pole();
+    s.params.remove(2); // `l` is no longer bound
+    let e = generate_module(&s, "").unwrap_err().to_string();
+    assert!(e.contains("is not an argument, weight or parameter"), "{e}");
+}
