@@ -168,6 +168,12 @@ fn canonical_is_idempotent_and_deterministic() {
     assert!(b.canonical(c2).unwrap() == c2);
     let back = b.parse(&printed).unwrap();
     assert_eq!(b.canonical(back).unwrap(), c2);
+    assert_eq!(
+        b.to_plain(c2),
+        printed,
+        "printing does not depend on creation order"
+    );
+    assert_eq!(b.to_latex(c2), a.to_latex(c1));
 }
 
 #[test]

@@ -19,10 +19,11 @@ fn rank(node: &Node) -> u8 {
 
 impl Arena {
     /// A total order on expressions by their structure: node kind, then constant value,
-    /// symbol name, or operands (compared recursively, in stored order). Equal ids compare
-    /// equal; distinct ids never compare equal. Unlike id order it does not depend on the
-    /// order in which nodes were created, so choices made with it (e.g. which sign of an
-    /// angle is the normalized one) are reproducible.
+    /// symbol name, or operands (sorted by this order and compared lexicographically).
+    /// Equal ids compare equal; distinct ids never compare equal. Unlike id order it does
+    /// not depend on the order in which nodes were created, so choices made with it (which
+    /// sign of an angle is the normalized one, the order of printed terms) are the same in
+    /// every arena.
     pub fn structural_cmp(&self, a: ExprId, b: ExprId) -> Ordering {
         if a == b {
             return Ordering::Equal;
@@ -39,6 +40,14 @@ impl Arena {
                 self.structural_cmp(*b1, *b2).then(e1.cmp(e2))
             }
             (Node::Add(x), Node::Add(y)) | (Node::Mul(x), Node::Mul(y)) => {
+                // Operands are stored in id order; compare them in structural order so the
+                // result does not depend on ids.
+                let sorted = |ops: &[ExprId]| {
+                    let mut v = ops.to_vec();
+                    v.sort_by(|&p, &q| self.structural_cmp(p, q));
+                    v
+                };
+                let (x, y) = (sorted(x), sorted(y));
                 for (&p, &q) in x.iter().zip(y.iter()) {
                     match self.structural_cmp(p, q) {
                         Ordering::Equal => {}

@@ -1,8 +1,10 @@
 //! Printing as plain math (`m_f*l_s^2 + I_b`, `sin(theta)`) and as LaTeX
 //! (`m_{f} l_{s}^{2} + I_{b}`, `\sin\theta`).
 //!
-//! Both printers are deterministic (the output depends only on the arena's node ids) and use
-//! minimal parentheses. Sums print their constant last, products their coefficient first;
+//! Both printers are deterministic and independent of node ids, so two arenas holding the
+//! same expression print it the same way: sums show higher-degree terms first, products
+//! show plain factors before powers, and ties are broken by [`Arena::structural_cmp`].
+//! Parentheses are minimal. Sums print their constant last, products their coefficient first;
 //! negative terms print as subtraction and negative powers as a denominator. The plain
 //! form is what [`Arena::parse`](super::Arena::parse) reads back.
 
@@ -204,13 +206,32 @@ impl Printer<'_> {
         }
     }
 
+    /// Degree of a term for ordering sums (highest first): the sum of the positive
+    /// exponents of its factors.
+    fn degree(&self, t: ExprId) -> i64 {
+        let one = |id: ExprId| match self.arena.node(id) {
+            Node::Const(_) => 0,
+            Node::Pow(_, e) => (*e).max(0) as i64,
+            _ => 1,
+        };
+        match self.arena.node(t) {
+            Node::Mul(ops) => ops.iter().map(|&o| one(o)).sum(),
+            _ => one(t),
+        }
+    }
+
     fn sum(&self, ops: &[ExprId]) -> String {
-        // Constant last; it is stored first.
+        // Terms in structural order (independent of node ids), the constant last.
         let mut order: Vec<ExprId> = ops
             .iter()
             .copied()
             .filter(|&o| self.arena.as_const(o).is_none())
             .collect();
+        order.sort_by(|&x, &y| {
+            self.degree(y)
+                .cmp(&self.degree(x))
+                .then_with(|| self.arena.structural_cmp(x, y))
+        });
         order.extend(
             ops.iter()
                 .copied()
@@ -268,6 +289,14 @@ impl Printer<'_> {
                 _ => f.num.push((x, 1)),
             }
         }
+        // Plain factors before powers, each group in structural order: `m_f*l_s^2`.
+        let by_power = |x: &(ExprId, i32), y: &(ExprId, i32)| {
+            (x.1 != 1)
+                .cmp(&(y.1 != 1))
+                .then_with(|| self.arena.structural_cmp(x.0, y.0))
+        };
+        f.num.sort_by(by_power);
+        f.den.sort_by(by_power);
         f
     }
 
@@ -283,6 +312,10 @@ impl Printer<'_> {
 
     /// The factors of one side of a fraction, joined (`None` if the side is just `1`).
     fn side(&self, coef: i128, factors: &[(ExprId, i32)]) -> Option<(String, usize)> {
+        // A lone factor of a LaTeX fraction needs no parentheses: \frac{1}{x + y}.
+        if self.latex() && coef == 1 && factors.len() == 1 && factors[0].1 == 1 {
+            return Some((self.expr(factors[0].0), 1));
+        }
         let mut parts: Vec<String> = Vec::new();
         if coef != 1 {
             parts.push(coef.to_string());
