@@ -262,7 +262,9 @@ impl Checker<'_> {
         if !ok {
             return Err(self.err(
                 self.string_start(name),
-                format!("expected {what} to be an identifier (letters, digits, `_`), found \"{text}\""),
+                format!(
+                    "expected {what} to be an identifier (letters, digits, `_`), found \"{text}\""
+                ),
             ));
         }
         if matches!(text.as_str(), "sin" | "cos" | "sqrt" | "world") {
@@ -276,6 +278,15 @@ impl Checker<'_> {
 
     /// Register a symbol name, which must be unique across the model.
     fn symbol(&mut self, name: &str, what: &str, offset: usize) -> Result2<()> {
+        if name
+            .strip_prefix("w_")
+            .is_some_and(|d| !d.is_empty() && d.chars().all(|c| c.is_ascii_digit()))
+        {
+            return Err(self.err(
+                offset,
+                format!("expected a name other than `{name}`: `w_<digits>` names the Hessian weights of generated functions"),
+            ));
+        }
         if let Some((other, first)) = self.names.get(name) {
             let (line, col) = crate::error::line_column(self.source.text, *first);
             return Err(self.err(
@@ -362,11 +373,7 @@ impl Checker<'_> {
         Ok(formula)
     }
 
-    fn vector(
-        &self,
-        v: &Spanned<Vec<Spanned<FormulaText>>>,
-        what: &str,
-    ) -> Result2<[Formula; 2]> {
+    fn vector(&self, v: &Spanned<Vec<Spanned<FormulaText>>>, what: &str) -> Result2<[Formula; 2]> {
         if v.get_ref().len() != 2 {
             return Err(self.err(
                 at(v),
@@ -428,7 +435,11 @@ impl Checker<'_> {
                 doc: p.doc.get_ref().clone(),
             });
         }
-        let gravity = self.formula(&raw.gravity, Dimension::ACCELERATION, "the gravitational acceleration `gravity`")?;
+        let gravity = self.formula(
+            &raw.gravity,
+            Dimension::ACCELERATION,
+            "the gravitational acceleration `gravity`",
+        )?;
 
         // Coordinates and their derived velocity/acceleration names.
         if raw.coordinates.get_ref().is_empty() {
@@ -440,8 +451,16 @@ impl Checker<'_> {
         let coordinates = self.names_list(&raw.coordinates, "a generalized coordinate")?;
         for (c, name) in coordinates.iter().zip(raw.coordinates.get_ref()) {
             let offset = self.string_start(name);
-            self.symbol(&format!("{c}_dot"), &format!("the velocity of `{c}`"), offset)?;
-            self.symbol(&format!("{c}_ddot"), &format!("the acceleration of `{c}`"), offset)?;
+            self.symbol(
+                &format!("{c}_dot"),
+                &format!("the velocity of `{c}`"),
+                offset,
+            )?;
+            self.symbol(
+                &format!("{c}_ddot"),
+                &format!("the acceleration of `{c}`"),
+                offset,
+            )?;
         }
         let driven = match &raw.driven {
             Some(list) => self.names_list(list, "a driven joint coordinate")?,
@@ -457,7 +476,10 @@ impl Checker<'_> {
             if body_index.contains_key(b.name.get_ref()) {
                 return Err(self.err(
                     self.string_start(&b.name),
-                    format!("expected a unique body name, `{}` is declared twice", b.name.get_ref()),
+                    format!(
+                        "expected a unique body name, `{}` is declared twice",
+                        b.name.get_ref()
+                    ),
                 ));
             }
             let what = |role: &str| format!("the {role} of body `{}`", b.name.get_ref());
@@ -508,7 +530,10 @@ impl Checker<'_> {
             if joint_names.contains_key(j.name.get_ref()) {
                 return Err(self.err(
                     self.string_start(&j.name),
-                    format!("expected a unique joint name, `{}` is declared twice", j.name.get_ref()),
+                    format!(
+                        "expected a unique joint name, `{}` is declared twice",
+                        j.name.get_ref()
+                    ),
                 ));
             }
             let body_ref = |name: &Name, role: &str, allow_world: bool| -> Result2<Option<usize>> {
@@ -524,7 +549,12 @@ impl Checker<'_> {
                         }
                         Err(self.err(
                             self.string_start(name),
-                            format!("expected the {role} of joint `{}` to be one of {}, found `{}`", j.name.get_ref(), valid.join(", "), name.get_ref()),
+                            format!(
+                                "expected the {role} of joint `{}` to be one of {}, found `{}`",
+                                j.name.get_ref(),
+                                valid.join(", "),
+                                name.get_ref()
+                            ),
                         ))
                     }
                 }
@@ -541,10 +571,19 @@ impl Checker<'_> {
             if parent == Some(child) {
                 return Err(self.err(
                     self.string_start(&j.parent),
-                    format!("expected the parent of joint `{}` to differ from its child", j.name.get_ref()),
+                    format!(
+                        "expected the parent of joint `{}` to differ from its child",
+                        j.name.get_ref()
+                    ),
                 ));
             }
-            let kind = self.joint_type(j, parent.is_none(), &coordinates, &driven, &mut coordinate_used)?;
+            let kind = self.joint_type(
+                j,
+                parent.is_none(),
+                &coordinates,
+                &driven,
+                &mut coordinate_used,
+            )?;
             joint_of_body[child] = Some(joints.len());
             joint_names.insert(j.name.get_ref().clone(), joints.len());
             joint_spans.push(joint.span().start);
@@ -602,7 +641,9 @@ impl Checker<'_> {
             for w in (0..chain.len()).rev() {
                 let b = chain[w];
                 if depth[b].is_none() {
-                    let parent = joints[joint_of_body[b].expect("checked")].parent.expect("not root");
+                    let parent = joints[joint_of_body[b].expect("checked")]
+                        .parent
+                        .expect("not root");
                     depth[b] = Some(depth[parent].expect("assigned") + 1);
                 }
             }
@@ -669,16 +710,31 @@ impl Checker<'_> {
             if point_index.contains_key(p.name.get_ref()) {
                 return Err(self.err(
                     self.string_start(&p.name),
-                    format!("expected a unique point name, `{}` is declared twice", p.name.get_ref()),
+                    format!(
+                        "expected a unique point name, `{}` is declared twice",
+                        p.name.get_ref()
+                    ),
                 ));
             }
             let body = *body_index.get(p.body.get_ref()).ok_or_else(|| {
                 self.err(
                     self.string_start(&p.body),
-                    format!("expected the body of point `{}` to be one of {}, found `{}`", p.name.get_ref(), bodies.iter().map(|b| b.name.as_str()).collect::<Vec<_>>().join(", "), p.body.get_ref()),
+                    format!(
+                        "expected the body of point `{}` to be one of {}, found `{}`",
+                        p.name.get_ref(),
+                        bodies
+                            .iter()
+                            .map(|b| b.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                        p.body.get_ref()
+                    ),
                 )
             })?;
-            let at_ = self.vector(&p.at, &format!("the location of point `{}`", p.name.get_ref()))?;
+            let at_ = self.vector(
+                &p.at,
+                &format!("the location of point `{}`", p.name.get_ref()),
+            )?;
             point_index.insert(p.name.get_ref().clone(), points.len());
             points.push(Point {
                 name: p.name.get_ref().clone(),
@@ -694,20 +750,30 @@ impl Checker<'_> {
             let point = *point_index.get(c.point.get_ref()).ok_or_else(|| {
                 self.err(
                     self.string_start(&c.point),
-                    format!("expected a contact point declared in [[points]], found `{}`", c.point.get_ref()),
+                    format!(
+                        "expected a contact point declared in [[points]], found `{}`",
+                        c.point.get_ref()
+                    ),
                 )
             })?;
             if contacts.iter().any(|k: &Contact| k.point == point) {
                 return Err(self.err(
                     self.string_start(&c.point),
-                    format!("expected each point in one contact only, `{}` is listed twice", c.point.get_ref()),
+                    format!(
+                        "expected each point in one contact only, `{}` is listed twice",
+                        c.point.get_ref()
+                    ),
                 ));
             }
             let forces = self.names_list(&c.forces, "a contact force input")?;
             let forces: [String; 2] = forces.try_into().map_err(|v: Vec<String>| {
                 self.err(
                     at(&c.forces),
-                    format!("expected 2 force names [F_x, F_z] for contact `{}`, found {}", c.point.get_ref(), v.len()),
+                    format!(
+                        "expected 2 force names [F_x, F_z] for contact `{}`, found {}",
+                        c.point.get_ref(),
+                        v.len()
+                    ),
                 )
             })?;
             contacts.push(Contact { point, forces });
@@ -729,10 +795,16 @@ impl Checker<'_> {
                         format!("expected the coordinate of a revolute or prismatic joint for actuator `{}`, found `{}`", a.name.get_ref(), a.coordinate.get_ref()),
                     )
                 })?;
-            if actuators.iter().any(|x: &Actuator| x.coordinate == coordinate) {
+            if actuators
+                .iter()
+                .any(|x: &Actuator| x.coordinate == coordinate)
+            {
                 return Err(self.err(
                     self.string_start(&a.coordinate),
-                    format!("expected one actuator per coordinate, `{}` already has one", a.coordinate.get_ref()),
+                    format!(
+                        "expected one actuator per coordinate, `{}` already has one",
+                        a.coordinate.get_ref()
+                    ),
                 ));
             }
             actuators.push(Actuator {
@@ -746,34 +818,44 @@ impl Checker<'_> {
             None => None,
             Some(t) => {
                 let t = t.get_ref();
-                let centre = match t.centre.get_ref().as_str() {
-                    "mass" => TorsoCentre::Mass,
-                    "midpoint" => TorsoCentre::Midpoint,
-                    other => {
-                        return Err(self.err(
+                let centre =
+                    match t.centre.get_ref().as_str() {
+                        "mass" => TorsoCentre::Mass,
+                        "midpoint" => TorsoCentre::Midpoint,
+                        other => return Err(self.err(
                             self.string_start(&t.centre),
-                            format!("expected torso centre \"mass\" or \"midpoint\", found \"{other}\""),
-                        ))
-                    }
-                };
+                            format!(
+                                "expected torso centre \"mass\" or \"midpoint\", found \"{other}\""
+                            ),
+                        )),
+                    };
                 let mut list = Vec::new();
                 for name in t.bodies.get_ref() {
                     let b = *body_index.get(name.get_ref()).ok_or_else(|| {
                         self.err(
                             self.string_start(name),
-                            format!("expected a torso body declared in [[bodies]], found `{}`", name.get_ref()),
+                            format!(
+                                "expected a torso body declared in [[bodies]], found `{}`",
+                                name.get_ref()
+                            ),
                         )
                     })?;
                     if bodies[b].inertial.is_none() {
                         return Err(self.err(
                             self.string_start(name),
-                            format!("expected a torso body with mass, `{}` is massless", name.get_ref()),
+                            format!(
+                                "expected a torso body with mass, `{}` is massless",
+                                name.get_ref()
+                            ),
                         ));
                     }
                     if list.contains(&b) {
                         return Err(self.err(
                             self.string_start(name),
-                            format!("expected each torso body once, `{}` is listed twice", name.get_ref()),
+                            format!(
+                                "expected each torso body once, `{}` is listed twice",
+                                name.get_ref()
+                            ),
                         ));
                     }
                     list.push(b);
@@ -796,7 +878,15 @@ impl Checker<'_> {
                 let joint = *joint_names.get(s.joint.get_ref()).ok_or_else(|| {
                     self.err(
                         self.string_start(&s.joint),
-                        format!("expected the spine joint to be one of the [[joints]] ({}), found `{}`", joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", "), s.joint.get_ref()),
+                        format!(
+                            "expected the spine joint to be one of the [[joints]] ({}), found `{}`",
+                            joints
+                                .iter()
+                                .map(|j| j.name.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", "),
+                            s.joint.get_ref()
+                        ),
                     )
                 })?;
                 let (coordinate, revolute) = match (&joints[joint].kind, joints[joint].coordinate()) {
@@ -812,12 +902,12 @@ impl Checker<'_> {
                 let form = match s.form.get_ref().as_str() {
                     "implicit" => SpringForm::Implicit,
                     "explicit" => SpringForm::Explicit,
-                    other => {
-                        return Err(self.err(
-                            self.string_start(&s.form),
-                            format!("expected spring form \"implicit\" or \"explicit\", found \"{other}\""),
-                        ))
-                    }
+                    other => return Err(self.err(
+                        self.string_start(&s.form),
+                        format!(
+                            "expected spring form \"implicit\" or \"explicit\", found \"{other}\""
+                        ),
+                    )),
                 };
                 let (stiff_dim, value_dim) = if revolute {
                     (Dimension::TORSIONAL_STIFFNESS, Dimension::NONE)
@@ -831,8 +921,16 @@ impl Checker<'_> {
                     form,
                     stiffness: self.param_ref(&s.stiffness, stiff_dim, "the spine stiffness")?,
                     rest: self.param_ref(&s.rest, value_dim, "the spine rest value")?,
-                    lock_initial: self.param_ref(&s.lock_initial, value_dim, "the spine's initial lock value")?,
-                    lock_final: self.param_ref(&s.lock_final, value_dim, "the spine's final lock value")?,
+                    lock_initial: self.param_ref(
+                        &s.lock_initial,
+                        value_dim,
+                        "the spine's initial lock value",
+                    )?,
+                    lock_final: self.param_ref(
+                        &s.lock_final,
+                        value_dim,
+                        "the spine's final lock value",
+                    )?,
                 };
                 if form == SpringForm::Explicit {
                     self.symbol("F_s", "the explicit spine force input", at(&s.form))?;
@@ -865,7 +963,12 @@ impl Checker<'_> {
         })
     }
 
-    fn coordinate_name<'c>(&self, c: Coordinate, coordinates: &'c [String], driven: &'c [String]) -> &'c str {
+    fn coordinate_name<'c>(
+        &self,
+        c: Coordinate,
+        coordinates: &'c [String],
+        driven: &'c [String],
+    ) -> &'c str {
         match c {
             Coordinate::Generalized(i) => &coordinates[i],
             Coordinate::Driven(i) => &driven[i],
@@ -898,19 +1001,30 @@ impl Checker<'_> {
                 ));
             };
             if used.insert(n.clone(), offset).is_some() {
-                return Err(self.err(offset, format!("expected each coordinate to be moved by one joint, `{n}` is used twice")));
+                return Err(self.err(
+                    offset,
+                    format!(
+                        "expected each coordinate to be moved by one joint, `{n}` is used twice"
+                    ),
+                ));
             }
             Ok(c)
         };
         let forbid = |present: bool, key: &str, kind: &str| -> Result2<()> {
             if present {
-                Err(self.err(at(&j.kind), format!("expected no `{key}` in {kind} joint `{joint}`")))
+                Err(self.err(
+                    at(&j.kind),
+                    format!("expected no `{key}` in {kind} joint `{joint}`"),
+                ))
             } else {
                 Ok(())
             }
         };
         let require = |key: &str, kind: &str| -> ModelError {
-            self.err(at(&j.kind), format!("expected key `{key}` in {kind} joint `{joint}`, it is missing"))
+            self.err(
+                at(&j.kind),
+                format!("expected key `{key}` in {kind} joint `{joint}`, it is missing"),
+            )
         };
         match j.kind.get_ref().as_str() {
             "floating" => {

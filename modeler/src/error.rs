@@ -73,7 +73,11 @@ mod tests {
         // `=` after a two-byte character is the fourth character of line 2.
         assert_eq!(line_column(text, 10), (2, 4));
         assert_eq!(line_column(text, 1000), (3, 1));
-        let e = Source { name: "m.toml", text }.error(6, "expected x");
+        let e = Source {
+            name: "m.toml",
+            text,
+        }
+        .error(6, "expected x");
         assert_eq!(e.to_string(), "m.toml:2:1: expected x");
     }
 }

@@ -210,7 +210,10 @@ impl Parser<'_> {
         self.skip_space();
         let start = self.pos;
         match self.peek() {
-            None => Err(self.error("expected a number, a parameter or `(`, found the end of the formula")),
+            None => {
+                Err(self
+                    .error("expected a number, a parameter or `(`, found the end of the formula"))
+            }
             Some('(') => {
                 self.pos += 1;
                 let inner = self.sum()?;
@@ -270,7 +273,8 @@ impl Parser<'_> {
         let mut scale: i32 = 0;
         let mut digits = 0usize;
         let mut seen_point = false;
-        let overflow = |p: &Self| p.error_at(start, "expected a number of at most 30 digits".to_string());
+        let overflow =
+            |p: &Self| p.error_at(start, "expected a number of at most 30 digits".to_string());
         while let Some(c) = self.peek() {
             if c.is_ascii_digit() {
                 mantissa = mantissa
@@ -308,7 +312,10 @@ impl Parser<'_> {
                 self.pos += 1;
             }
             let exp: i32 = self.text[exp_start..self.pos].parse().map_err(|_| {
-                self.error_at(exp_start, "expected the digits of an exponent after `e`".to_string())
+                self.error_at(
+                    exp_start,
+                    "expected the digits of an exponent after `e`".to_string(),
+                )
             })?;
             scale += if negative { -exp } else { exp };
         }
@@ -356,7 +363,10 @@ mod tests {
         let (f, d) = parse(" -0.25 * l_B ").unwrap();
         assert_eq!(
             f,
-            Formula::Mul(Box::new(Formula::Neg(num(25, 100))), Box::new(Formula::Param(0)))
+            Formula::Mul(
+                Box::new(Formula::Neg(num(25, 100))),
+                Box::new(Formula::Param(0))
+            )
         );
         assert_eq!(d, Dimension::LENGTH);
         let (f, d) = parse("m_f*l_B^2 + m_f*(l_B/2)^2").unwrap();
@@ -366,7 +376,10 @@ mod tests {
         assert_eq!(f, Formula::Number(Number { num: 1, den: 1000 }));
         // `-` binds tighter than `^` only from the outside: -x^2 is -(x^2).
         let (f, _) = parse("-l_B^2").unwrap();
-        assert_eq!(f, Formula::Neg(Box::new(Formula::Pow(Box::new(Formula::Param(0)), 2))));
+        assert_eq!(
+            f,
+            Formula::Neg(Box::new(Formula::Pow(Box::new(Formula::Param(0)), 2)))
+        );
         let (_, d) = parse("l_B * cos(phi) - sqrt(l_B^2)").unwrap();
         assert_eq!(d, Dimension::LENGTH);
     }
@@ -375,7 +388,11 @@ mod tests {
     fn reports_position_and_expectation() {
         let e = parse("l_B / 2 + x_q").unwrap_err();
         assert_eq!(e.offset, 10);
-        assert!(e.message.contains("undefined symbol `x_q`"), "{}", e.message);
+        assert!(
+            e.message.contains("undefined symbol `x_q`"),
+            "{}",
+            e.message
+        );
         let e = parse("l_B + m_f").unwrap_err();
         assert_eq!(e.offset, 4);
         assert!(e.message.contains("same unit"), "{}", e.message);

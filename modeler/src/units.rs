@@ -58,7 +58,11 @@ impl Dimension {
     /// Dimension of a square root, if every exponent is even.
     pub fn sqrt(self) -> Option<Dimension> {
         if self.mass % 2 == 0 && self.length % 2 == 0 && self.time % 2 == 0 {
-            Some(Dimension::new(self.mass / 2, self.length / 2, self.time / 2))
+            Some(Dimension::new(
+                self.mass / 2,
+                self.length / 2,
+                self.time / 2,
+            ))
         } else {
             None
         }
@@ -73,8 +77,10 @@ impl Dimension {
         let numerator = parts.next().unwrap_or("");
         let denominator = parts.next();
         if numerator.trim().is_empty() && denominator.is_none() {
-            return Err("expected a unit such as \"kg\", \"m/s^2\" or \"1\", found an empty string"
-                .to_string());
+            return Err(
+                "expected a unit such as \"kg\", \"m/s^2\" or \"1\", found an empty string"
+                    .to_string(),
+            );
         }
         dim = dim.mul(parse_factors(numerator, text)?);
         if let Some(den) = denominator {
@@ -101,7 +107,9 @@ fn parse_factors(part: &str, whole: &str) -> Result<Dimension, String> {
         let (name, exponent) = match factor.split_once('^') {
             Some((name, exp)) => {
                 let exp: i32 = exp.parse().map_err(|_| {
-                    format!("expected an integer exponent after `^` in unit \"{whole}\", found `{exp}`")
+                    format!(
+                        "expected an integer exponent after `^` in unit \"{whole}\", found `{exp}`"
+                    )
                 })?;
                 (name, exp)
             }
@@ -114,11 +122,9 @@ fn parse_factors(part: &str, whole: &str) -> Result<Dimension, String> {
             "N" => Dimension::new(1, 1, -2),
             "J" => Dimension::new(1, 2, -2),
             "rad" | "1" => Dimension::NONE,
-            other => {
-                return Err(format!(
-                    "expected a unit made of kg, m, s, N, J, rad or 1 in \"{whole}\", found `{other}`"
-                ))
-            }
+            other => return Err(format!(
+                "expected a unit made of kg, m, s, N, J, rad or 1 in \"{whole}\", found `{other}`"
+            )),
         };
         dim = dim.mul(base.powi(exponent));
     }
@@ -153,7 +159,10 @@ mod tests {
         assert_eq!(Dimension::parse_unit("kg"), Ok(Dimension::MASS));
         assert_eq!(Dimension::parse_unit("kg m^2"), Ok(Dimension::INERTIA));
         assert_eq!(Dimension::parse_unit("m/s^2"), Ok(Dimension::ACCELERATION));
-        assert_eq!(Dimension::parse_unit("N/m"), Ok(Dimension::LINEAR_STIFFNESS));
+        assert_eq!(
+            Dimension::parse_unit("N/m"),
+            Ok(Dimension::LINEAR_STIFFNESS)
+        );
         assert_eq!(
             Dimension::parse_unit("N m/rad"),
             Ok(Dimension::TORSIONAL_STIFFNESS)
@@ -168,7 +177,9 @@ mod tests {
         assert!(Dimension::parse_unit("furlong")
             .unwrap_err()
             .contains("found `furlong`"));
-        assert!(Dimension::parse_unit("m^x").unwrap_err().contains("exponent"));
+        assert!(Dimension::parse_unit("m^x")
+            .unwrap_err()
+            .contains("exponent"));
         assert!(Dimension::parse_unit("").is_err());
         assert!(Dimension::parse_unit("m/").is_err());
         assert!(Dimension::parse_unit("m/s/s").is_err());
@@ -179,10 +190,7 @@ mod tests {
         let force = Dimension::MASS.mul(Dimension::ACCELERATION);
         assert_eq!(force.to_string(), "kg m s^-2");
         assert_eq!(Dimension::INERTIA.sqrt(), None);
-        assert_eq!(
-            Dimension::LENGTH.powi(2).sqrt(),
-            Some(Dimension::LENGTH)
-        );
+        assert_eq!(Dimension::LENGTH.powi(2).sqrt(), Some(Dimension::LENGTH));
         assert_eq!(Dimension::NONE.to_string(), "1");
     }
 }
