@@ -1,27 +1,1249 @@
-//! The interior-point iteration (work in progress: returns `NumericalTrouble` for now).
+//! The primal-dual interior-point iteration (Wächter & Biegler 2006): barrier subproblems
+//! solved by Newton steps on the perturbed KKT conditions, a filter line search with
+//! second-order corrections, IPOPT's monotone μ update and termination tests, and the
+//! feasibility restoration phase (the same iteration applied to [`RestorationNlp`]).
 
-use crate::{Problem, Settings, Solution, Statistics, Status, WarmStart};
+use std::time::Instant;
 
+use crate::filter::Filter;
+use crate::kkt::{InertiaCorrection, Kkt};
+use crate::log::{print_header, print_line};
+use crate::nlp::{InternalNlp, ScaledProblem};
+use crate::restoration::RestorationNlp;
+use crate::{
+    HessianApproximation, IterationLog, MuStrategy, Problem, Settings, Solution, Statistics,
+    Status, WarmStart,
+};
+
+/// A primal-dual point of an internal NLP.
+#[derive(Debug, Clone)]
+pub(crate) struct Iterate {
+    pub w: Vec<f64>,
+    pub y: Vec<f64>,
+    pub zl: Vec<f64>,
+    pub zu: Vec<f64>,
+}
+
+/// How to convert internal quantities into the user's terms for the unscaled tests and the log.
+struct Unscaling {
+    /// `f_user = f / obj`.
+    obj: f64,
+    /// Per internal row: `c_user = C / row`.
+    row: Vec<f64>,
+}
+
+/// Shared state of one solve (counters, timers, log).
+struct Context<'s> {
+    settings: &'s Settings,
+    start: Instant,
+    iter: usize,
+    history: Vec<IterationLog>,
+    printed_lines: usize,
+    factor_time: std::time::Duration,
+}
+
+enum Mode<'a> {
+    Main,
+    /// Return as soon as `exit(w)` accepts the restoration iterate.
+    Restoration {
+        exit: &'a dyn Fn(&[f64]) -> bool,
+    },
+}
+
+enum Outcome {
+    Converged(Status),
+    RestorationExit,
+    Fail(Status, String),
+}
+
+struct RunResult {
+    outcome: Outcome,
+    iterate: Iterate,
+    mu: f64,
+}
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |a, x| a.max(x.abs()))
+}
+
+fn norm1(v: &[f64]) -> f64 {
+    v.iter().map(|x| x.abs()).sum()
+}
+
+/// Largest α in (0, 1] with `v + α dv` keeping a fraction `1 − τ` of the distance to the bounds.
+fn primal_step_max(w: &[f64], dw: &[f64], lo: &[f64], hi: &[f64], tau: f64) -> f64 {
+    let mut alpha = 1.0f64;
+    for i in 0..w.len() {
+        if dw[i] < 0.0 && lo[i].is_finite() {
+            alpha = alpha.min(-tau * (w[i] - lo[i]) / dw[i]);
+        }
+        if dw[i] > 0.0 && hi[i].is_finite() {
+            alpha = alpha.min(tau * (hi[i] - w[i]) / dw[i]);
+        }
+    }
+    alpha
+}
+
+/// Largest α in (0, 1] with `z + α dz >= (1 − τ) z`.
+fn dual_step_max(z: &[f64], dz: &[f64], tau: f64) -> f64 {
+    let mut alpha = 1.0f64;
+    for i in 0..z.len() {
+        if dz[i] < 0.0 && z[i] > 0.0 {
+            alpha = alpha.min(-tau * z[i] / dz[i]);
+        }
+    }
+    alpha
+}
+
+/// Pushes `v` strictly inside `[lo, hi]` (IPOPT's κ₁/κ₂ rule).
+fn push_inside(v: f64, lo: f64, hi: f64, k1: f64, k2: f64) -> f64 {
+    match (lo.is_finite(), hi.is_finite()) {
+        (true, true) => {
+            let pl = (k1 * lo.abs().max(1.0)).min(k2 * (hi - lo));
+            let pu = (k1 * hi.abs().max(1.0)).min(k2 * (hi - lo));
+            if lo + pl > hi - pu {
+                0.5 * (lo + hi)
+            } else {
+                v.max(lo + pl).min(hi - pu)
+            }
+        }
+        (true, false) => v.max(lo + k1 * lo.abs().max(1.0)),
+        (false, true) => v.min(hi - k1 * hi.abs().max(1.0)),
+        (false, false) => v,
+    }
+}
+
+/// Function values and first derivatives at a point.
+#[derive(Clone)]
+struct Evals {
+    f: f64,
+    grad: Vec<f64>,
+    c: Vec<f64>,
+    jac: Vec<f64>,
+}
+
+fn evaluate(nlp: &dyn InternalNlp, w: &[f64]) -> Result<Evals, String> {
+    let mut grad = vec![0.0; nlp.n()];
+    let mut c = vec![0.0; nlp.m()];
+    let mut jac = vec![0.0; nlp.jacobian_structure().len()];
+    let f = nlp.objective(w).map_err(|e| e.to_string())?;
+    nlp.gradient(w, &mut grad).map_err(|e| e.to_string())?;
+    nlp.constraints(w, &mut c).map_err(|e| e.to_string())?;
+    nlp.jacobian_values(w, &mut jac)
+        .map_err(|e| e.to_string())?;
+    Ok(Evals { f, grad, c, jac })
+}
+
+/// `out = Jᵀ y`.
+fn jac_t_times(structure: &[(usize, usize)], values: &[f64], y: &[f64], out: &mut [f64]) {
+    out.iter_mut().for_each(|v| *v = 0.0);
+    for (k, &(r, c)) in structure.iter().enumerate() {
+        out[c] += values[k] * y[r];
+    }
+}
+
+/// The barrier function pieces of one internal NLP.
+struct Barrier<'a> {
+    lo: &'a [f64],
+    hi: &'a [f64],
+    kappa_d: f64,
+}
+
+impl Barrier<'_> {
+    /// φ_μ(w) = f − μ Σ ln(slacks) + κ_d μ Σ (slacks of one-sided variables); `None` if a slack
+    /// is not positive.
+    fn phi(&self, f: f64, w: &[f64], mu: f64) -> Option<f64> {
+        let mut phi = f;
+        for i in 0..w.len() {
+            let (l, u) = (self.lo[i].is_finite(), self.hi[i].is_finite());
+            if l {
+                let s = w[i] - self.lo[i];
+                if s <= 0.0 {
+                    return None;
+                }
+                phi -= mu * s.ln();
+                if !u {
+                    phi += self.kappa_d * mu * s;
+                }
+            }
+            if u {
+                let s = self.hi[i] - w[i];
+                if s <= 0.0 {
+                    return None;
+                }
+                phi -= mu * s.ln();
+                if !l {
+                    phi += self.kappa_d * mu * s;
+                }
+            }
+        }
+        Some(phi)
+    }
+
+    fn grad_phi(&self, grad: &[f64], w: &[f64], mu: f64, out: &mut [f64]) {
+        for i in 0..w.len() {
+            let (l, u) = (self.lo[i].is_finite(), self.hi[i].is_finite());
+            let mut g = grad[i];
+            if l {
+                g -= mu / (w[i] - self.lo[i]);
+                if !u {
+                    g += self.kappa_d * mu;
+                }
+            }
+            if u {
+                g += mu / (self.hi[i] - w[i]);
+                if !l {
+                    g -= self.kappa_d * mu;
+                }
+            }
+            out[i] = g;
+        }
+    }
+}
+
+/// Least-squares constraint multipliers: `min ‖∇f − z_L + z_U + Jᵀ y‖²` via the system
+/// `[[I, Jᵀ], [J, 0]]`. Zero when too large (IPOPT `constr_mult_init_max`).
+fn least_squares_multipliers(
+    kkt: &mut Kkt,
+    ev: &Evals,
+    zl: &[f64],
+    zu: &[f64],
+    limit: f64,
+) -> Vec<f64> {
+    let n = ev.grad.len();
+    let m = ev.c.len();
+    if m == 0 {
+        return Vec::new();
+    }
+    let ones = vec![1.0; n];
+    let mut rhs = vec![0.0; n + m];
+    for i in 0..n {
+        rhs[i] = -(ev.grad[i] - zl[i] + zu[i]);
+    }
+    let mut sol = vec![0.0; n + m];
+    for delta_c in [0.0, 1e-8] {
+        if kkt.factorize(&[], &ev.jac, &ones, 0.0, delta_c).is_ok()
+            && kkt.solve(&rhs, &mut sol).is_ok()
+        {
+            let y = sol[n..].to_vec();
+            if max_abs(&y) <= limit && y.iter().all(|v| v.is_finite()) {
+                return y;
+            }
+            break;
+        }
+    }
+    vec![0.0; m]
+}
+
+struct OptimalityErrors {
+    inf_du: f64,
+    inf_pr: f64,
+    /// Scaled optimality error E_μ.
+    error: f64,
+    unscaled_du: f64,
+    unscaled_pr: f64,
+    unscaled_compl: f64,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn optimality_errors(
+    it: &Iterate,
+    ev: &Evals,
+    grad_lag: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+    mu: f64,
+    s_max: f64,
+    un: &Unscaling,
+) -> OptimalityErrors {
+    let inf_du = max_abs(grad_lag);
+    let inf_pr = max_abs(&ev.c);
+    let mut compl = 0.0f64;
+    let mut compl_raw = 0.0f64;
+    let mut nz = 0usize;
+    let mut z1 = 0.0;
+    for i in 0..it.w.len() {
+        if lo[i].is_finite() {
+            let p = (it.w[i] - lo[i]) * it.zl[i];
+            compl = compl.max((p - mu).abs());
+            compl_raw = compl_raw.max(p.abs());
+            nz += 1;
+            z1 += it.zl[i].abs();
+        }
+        if hi[i].is_finite() {
+            let p = (hi[i] - it.w[i]) * it.zu[i];
+            compl = compl.max((p - mu).abs());
+            compl_raw = compl_raw.max(p.abs());
+            nz += 1;
+            z1 += it.zu[i].abs();
+        }
+    }
+    let y1 = norm1(&it.y);
+    let count = it.y.len() + nz;
+    let s_d = if count > 0 {
+        s_max.max((y1 + z1) / count as f64) / s_max
+    } else {
+        1.0
+    };
+    let s_c = if nz > 0 {
+        s_max.max(z1 / nz as f64) / s_max
+    } else {
+        1.0
+    };
+    let error = (inf_du / s_d).max(inf_pr).max(compl / s_c);
+    let unscaled_pr =
+        ev.c.iter()
+            .zip(&un.row)
+            .fold(0.0f64, |a, (c, d)| a.max((c / d).abs()));
+    OptimalityErrors {
+        inf_du,
+        inf_pr,
+        error,
+        unscaled_du: inf_du / un.obj,
+        unscaled_pr,
+        unscaled_compl: compl_raw / un.obj,
+    }
+}
+
+/// Everything the main loop needs from the restoration phase when it is invoked.
+struct RestorationRequest<'a> {
+    filter: &'a Filter,
+    theta: f64,
+    mu: f64,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run(
+    nlp: &dyn InternalNlp,
+    ctx: &mut Context,
+    mut it: Iterate,
+    mu_start: f64,
+    init_multipliers: bool,
+    mode: Mode,
+    un: &Unscaling,
+) -> RunResult {
+    let s = ctx.settings;
+    let n = nlp.n();
+    let m = nlp.m();
+    let lo = nlp.lower().to_vec();
+    let hi = nlp.upper().to_vec();
+    let barrier = Barrier {
+        lo: &lo,
+        hi: &hi,
+        kappa_d: s.kappa_d,
+    };
+    let in_resto = matches!(mode, Mode::Restoration { .. });
+    let mut mu = mu_start;
+    nlp.set_barrier(mu);
+    let mut tau = s.tau_min.max(1.0 - mu);
+    let fail = |it: Iterate, mu: f64, status: Status, msg: String| RunResult {
+        outcome: Outcome::Fail(status, msg),
+        iterate: it,
+        mu,
+    };
+
+    let mut ev = match evaluate(nlp, &it.w) {
+        Ok(ev) => ev,
+        Err(e) => {
+            return fail(
+                it,
+                mu,
+                Status::EvaluationError,
+                format!("at the starting point: {e}"),
+            )
+        }
+    };
+    let hess_structure = nlp.hessian_structure().to_vec();
+    let jac_structure = nlp.jacobian_structure().to_vec();
+    let mut kkt = match Kkt::new(n, m, &hess_structure, &jac_structure, s) {
+        Ok(k) => k,
+        Err(e) => {
+            return fail(
+                it,
+                mu,
+                Status::NumericalTrouble,
+                format!("KKT analysis: {e}"),
+            )
+        }
+    };
+    if init_multipliers {
+        it.y = least_squares_multipliers(&mut kkt, &ev, &it.zl, &it.zu, s.constr_mult_init_max);
+    }
+    let theta0 = norm1(&ev.c);
+    let theta_max = s.theta_max_fact * theta0.max(1.0);
+    let theta_min = s.theta_min_fact * theta0.max(1.0);
+    let mut filter = Filter::default();
+    let mut ic = InertiaCorrection::default();
+    let mut acceptable_count = 0usize;
+    let mut last_obj = f64::NAN;
+    let mut hess = vec![0.0; hess_structure.len()];
+    let mut grad_lag = vec![0.0; n];
+    let mut jty = vec![0.0; n];
+    let mut grad_phi = vec![0.0; n];
+    let mut diag = vec![0.0; n];
+    let mut rhs = vec![0.0; n + m];
+    let mut sol = vec![0.0; n + m];
+    let mut dzl = vec![0.0; n];
+    let mut dzu = vec![0.0; n];
+    let mut log = IterationLog {
+        iter: 0,
+        restoration: in_resto,
+        objective: 0.0,
+        inf_pr: 0.0,
+        inf_du: 0.0,
+        lg_mu: mu.log10(),
+        d_norm: 0.0,
+        lg_rg: f64::NEG_INFINITY,
+        alpha_du: 0.0,
+        alpha_pr: 0.0,
+        ls: 0,
+    };
+    let mu_floor = s
+        .mu_min
+        .max(s.tol.min(s.compl_inf_tol) / (s.barrier_tol_factor + 1.0));
+    let mut resto_returns = 0usize;
+    let mut recorded = std::time::Duration::ZERO;
+
+    loop {
+        jac_t_times(&jac_structure, &ev.jac, &it.y, &mut jty);
+        for i in 0..n {
+            grad_lag[i] = ev.grad[i] + jty[i] - it.zl[i] + it.zu[i];
+        }
+        let e0 = optimality_errors(&it, &ev, &grad_lag, &lo, &hi, 0.0, s.s_max, un);
+        log.iter = ctx.iter;
+        log.objective = ev.f / un.obj;
+        log.inf_pr = e0.unscaled_pr;
+        log.inf_du = e0.inf_du;
+        log.lg_mu = mu.log10();
+        ctx.history.push(log);
+        if s.print_level >= 5 {
+            if ctx.printed_lines % 10 == 0 {
+                print_header();
+            }
+            print_line(&log);
+            ctx.printed_lines += 1;
+        }
+
+        if let Mode::Restoration { exit } = &mode {
+            if ctx.iter > 0 && exit(&it.w) {
+                return RunResult {
+                    outcome: Outcome::RestorationExit,
+                    iterate: it,
+                    mu,
+                };
+            }
+        }
+        if e0.error <= s.tol
+            && e0.unscaled_du <= s.dual_inf_tol
+            && e0.unscaled_pr <= s.constr_viol_tol
+            && e0.unscaled_compl <= s.compl_inf_tol
+        {
+            return RunResult {
+                outcome: Outcome::Converged(Status::Solved),
+                iterate: it,
+                mu,
+            };
+        }
+        let obj_change = if last_obj.is_finite() {
+            (ev.f - last_obj).abs() / last_obj.abs().max(1.0)
+        } else {
+            f64::INFINITY
+        };
+        last_obj = ev.f;
+        if s.acceptable_iter > 0
+            && e0.error <= s.acceptable_tol
+            && e0.unscaled_du <= s.acceptable_dual_inf_tol
+            && e0.unscaled_pr <= s.acceptable_constr_viol_tol
+            && e0.unscaled_compl <= s.acceptable_compl_inf_tol
+            && obj_change <= s.acceptable_obj_change_tol
+        {
+            acceptable_count += 1;
+            if acceptable_count >= s.acceptable_iter {
+                return RunResult {
+                    outcome: Outcome::Converged(Status::SolvedToAcceptableLevel),
+                    iterate: it,
+                    mu,
+                };
+            }
+        } else {
+            acceptable_count = 0;
+        }
+        if ctx.iter >= s.max_iter {
+            return fail(
+                it,
+                mu,
+                Status::MaxIterations,
+                format!("{} iterations", s.max_iter),
+            );
+        }
+        if ctx.start.elapsed().as_secs_f64() > s.max_wall_time {
+            return fail(
+                it,
+                mu,
+                Status::MaxWallTime,
+                format!("{} s", s.max_wall_time),
+            );
+        }
+        if max_abs(&it.w) > s.diverging_iterates_tol {
+            return fail(
+                it,
+                mu,
+                Status::DivergingIterates,
+                "the iterates exceed diverging_iterates_tol".into(),
+            );
+        }
+
+        // ---------------------------------------------------------------- barrier parameter
+        let mut mu_changed = false;
+        match s.mu_strategy {
+            MuStrategy::Monotone | MuStrategy::Adaptive => loop {
+                let e_mu = optimality_errors(&it, &ev, &grad_lag, &lo, &hi, mu, s.s_max, un).error;
+                if e_mu > s.barrier_tol_factor * mu {
+                    break;
+                }
+                let new_mu = (s.mu_linear_decrease_factor * mu)
+                    .min(mu.powf(s.mu_superlinear_decrease_power))
+                    .max(mu_floor);
+                if new_mu >= mu {
+                    break;
+                }
+                mu = new_mu;
+                tau = s.tau_min.max(1.0 - mu);
+                filter.clear();
+                mu_changed = true;
+            },
+        }
+        if mu_changed && in_resto {
+            nlp.set_barrier(mu);
+            match evaluate(nlp, &it.w) {
+                Ok(e) => ev = e,
+                Err(e) => return fail(it, mu, Status::EvaluationError, e),
+            }
+        }
+
+        // ---------------------------------------------------------------- Newton step
+        if s.hessian_approximation == HessianApproximation::Exact || in_resto {
+            if let Err(e) = nlp.hessian_values(&it.w, 1.0, &it.y, &mut hess) {
+                return fail(it, mu, Status::EvaluationError, format!("Hessian: {e}"));
+            }
+        }
+        for i in 0..n {
+            let mut d = 0.0;
+            if lo[i].is_finite() {
+                d += it.zl[i] / (it.w[i] - lo[i]);
+            }
+            if hi[i].is_finite() {
+                d += it.zu[i] / (hi[i] - it.w[i]);
+            }
+            diag[i] = d;
+        }
+        barrier.grad_phi(&ev.grad, &it.w, mu, &mut grad_phi);
+        for i in 0..n {
+            rhs[i] = -(grad_phi[i] + jty[i]);
+        }
+        for r in 0..m {
+            rhs[n + r] = -ev.c[r];
+        }
+        let mut at_least = 0.0;
+        let mut solved = false;
+        for _ in 0..20 {
+            if let Err(e) = ic.factorize(&mut kkt, &hess, &ev.jac, &diag, mu, at_least, s) {
+                ctx.factor_time += kkt.factor_time - recorded;
+                return fail(
+                    it,
+                    mu,
+                    Status::NumericalTrouble,
+                    format!("inertia correction failed: {e:?}"),
+                );
+            }
+            if kkt.solve(&rhs, &mut sol).is_ok() {
+                solved = true;
+                break;
+            }
+            at_least = ic.delta_w.max(s.min_hessian_perturbation.max(1e-20));
+        }
+        ctx.factor_time += kkt.factor_time - recorded;
+        recorded = kkt.factor_time;
+        if !solved {
+            return fail(
+                it,
+                mu,
+                Status::NumericalTrouble,
+                "the KKT solves stayed inaccurate".into(),
+            );
+        }
+        let dw: Vec<f64> = sol[..n].to_vec();
+        let dy: Vec<f64> = sol[n..].to_vec();
+
+        // ---------------------------------------------------------------- line search
+        let theta = norm1(&ev.c);
+        let phi = match barrier.phi(ev.f, &it.w, mu) {
+            Some(p) => p,
+            None => {
+                return fail(
+                    it,
+                    mu,
+                    Status::NumericalTrouble,
+                    "iterate left the bounds".into(),
+                )
+            }
+        };
+        let gd: f64 = grad_phi.iter().zip(&dw).map(|(a, b)| a * b).sum();
+        let alpha_max = primal_step_max(&it.w, &dw, &lo, &hi, tau);
+        let alpha_min = {
+            let base = if gd < 0.0 {
+                let mut a = s.gamma_theta.min(-s.gamma_phi * theta / gd);
+                if theta <= theta_min {
+                    a = a.min(s.delta * theta.powf(s.s_theta) / (-gd).powf(s.s_phi));
+                }
+                a
+            } else {
+                s.gamma_theta
+            };
+            s.alpha_min_frac * base
+        };
+        let accept = |theta_t: f64, phi_t: f64, alpha: f64, filter: &Filter| -> Option<bool> {
+            if !(theta_t <= theta_max) || !phi_t.is_finite() {
+                return None;
+            }
+            if phi_t > phi {
+                let inc = (phi_t - phi).log10();
+                if inc > s.obj_max_inc + phi.abs().log10().max(1.0) {
+                    return None;
+                }
+            }
+            if !filter.acceptable(theta_t, phi_t) {
+                return None;
+            }
+            let switching =
+                gd < 0.0 && alpha * (-gd).powf(s.s_phi) > s.delta * theta.powf(s.s_theta);
+            if theta <= theta_min && switching {
+                if phi_t <= phi + s.eta_phi * alpha * gd {
+                    Some(false)
+                } else {
+                    None
+                }
+            } else if theta_t <= (1.0 - s.gamma_theta) * theta || phi_t <= phi - s.gamma_phi * theta
+            {
+                Some(true)
+            } else {
+                None
+            }
+        };
+        let tiny = dw
+            .iter()
+            .zip(&it.w)
+            .all(|(d, w)| d.abs() / (1.0 + w.abs()) < 10.0 * f64::EPSILON);
+        let mut trial_w = vec![0.0; n];
+        let mut alpha = alpha_max;
+        let mut trials = 0usize;
+        let mut accepted: Option<(Vec<f64>, Vec<f64>, Vec<f64>, f64, bool, Evals)> = None;
+        let mut soc_tried = false;
+        let mut eval_failures = 0usize;
+        loop {
+            trials += 1;
+            for i in 0..n {
+                trial_w[i] = it.w[i] + alpha * dw[i];
+            }
+            let trial = evaluate(nlp, &trial_w);
+            match trial {
+                Err(_) => {
+                    eval_failures += 1;
+                }
+                Ok(tev) => {
+                    let theta_t = norm1(&tev.c);
+                    let phi_t = barrier.phi(tev.f, &trial_w, mu).unwrap_or(f64::NAN);
+                    let verdict = if tiny {
+                        Some(false)
+                    } else {
+                        accept(theta_t, phi_t, alpha, &filter)
+                    };
+                    if let Some(augment) = verdict {
+                        accepted =
+                            Some((trial_w.clone(), dw.clone(), dy.clone(), alpha, augment, tev));
+                        break;
+                    }
+                    // Second-order correction at the first trial point.
+                    if !soc_tried && trials == 1 && theta_t >= theta && s.max_soc > 0 {
+                        soc_tried = true;
+                        let mut c_soc: Vec<f64> =
+                            ev.c.iter()
+                                .zip(&tev.c)
+                                .map(|(a, b)| alpha * a + b)
+                                .collect();
+                        let mut theta_old = theta;
+                        let mut theta_t = theta_t;
+                        for _ in 0..s.max_soc {
+                            for r in 0..m {
+                                rhs[n + r] = -c_soc[r];
+                            }
+                            let mut sol_soc = vec![0.0; n + m];
+                            if kkt.solve(&rhs, &mut sol_soc).is_err() {
+                                break;
+                            }
+                            let dw_soc = sol_soc[..n].to_vec();
+                            let alpha_soc = primal_step_max(&it.w, &dw_soc, &lo, &hi, tau);
+                            let w_soc: Vec<f64> =
+                                it.w.iter()
+                                    .zip(&dw_soc)
+                                    .map(|(w, d)| w + alpha_soc * d)
+                                    .collect();
+                            trials += 1;
+                            let Ok(sev) = evaluate(nlp, &w_soc) else {
+                                break;
+                            };
+                            let theta_soc = norm1(&sev.c);
+                            let phi_soc = barrier.phi(sev.f, &w_soc, mu).unwrap_or(f64::NAN);
+                            if let Some(augment) = accept(theta_soc, phi_soc, alpha_soc, &filter) {
+                                accepted = Some((
+                                    w_soc,
+                                    dw_soc,
+                                    sol_soc[n..].to_vec(),
+                                    alpha_soc,
+                                    augment,
+                                    sev,
+                                ));
+                                break;
+                            }
+                            if theta_soc > s.kappa_soc * theta_old {
+                                break;
+                            }
+                            theta_old = theta_soc;
+                            theta_t = theta_soc;
+                            c_soc = c_soc
+                                .iter()
+                                .zip(&sev.c)
+                                .map(|(a, b)| alpha_soc * a + b)
+                                .collect();
+                        }
+                        let _ = theta_t;
+                        for r in 0..m {
+                            rhs[n + r] = -ev.c[r];
+                        }
+                        if accepted.is_some() {
+                            break;
+                        }
+                    }
+                }
+            }
+            alpha *= s.alpha_red_factor;
+            if alpha < alpha_min && eval_failures < trials {
+                break;
+            }
+            if alpha < 1e-16 {
+                break;
+            }
+        }
+        if eval_failures > 0 && accepted.is_none() && eval_failures == trials {
+            return fail(
+                it,
+                mu,
+                Status::EvaluationError,
+                "every trial point failed to evaluate".into(),
+            );
+        }
+
+        let Some((new_w, step_w, step_y, alpha_pr, augment, tev)) = accepted else {
+            // ------------------------------------------------------------ restoration
+            if in_resto {
+                return fail(
+                    it,
+                    mu,
+                    Status::NumericalTrouble,
+                    "the restoration phase's line search failed".into(),
+                );
+            }
+            filter.add((1.0 - s.gamma_theta) * theta, phi - s.gamma_phi * theta);
+            resto_returns += 1;
+            if resto_returns > 20 {
+                return fail(
+                    it,
+                    mu,
+                    Status::NumericalTrouble,
+                    "too many restoration phases".into(),
+                );
+            }
+            let request = RestorationRequest {
+                filter: &filter,
+                theta,
+                mu,
+            };
+            match restore(nlp, ctx, &it, &ev, &request, un) {
+                Ok(next) => {
+                    it = next;
+                    ev = match evaluate(nlp, &it.w) {
+                        Ok(e) => e,
+                        Err(e) => return fail(it, mu, Status::EvaluationError, e),
+                    };
+                    it.y = least_squares_multipliers(
+                        &mut kkt,
+                        &ev,
+                        &it.zl,
+                        &it.zu,
+                        s.constr_mult_init_max,
+                    );
+                    ctx.iter += 1;
+                    log = IterationLog {
+                        restoration: false,
+                        d_norm: 0.0,
+                        alpha_du: 0.0,
+                        alpha_pr: 0.0,
+                        ls: 0,
+                        ..log
+                    };
+                    continue;
+                }
+                Err((status, msg)) => return fail(it, mu, status, msg),
+            }
+        };
+        if augment {
+            filter.add((1.0 - s.gamma_theta) * theta, phi - s.gamma_phi * theta);
+        }
+        // Bound multiplier steps for the accepted primal direction.
+        for i in 0..n {
+            dzl[i] = 0.0;
+            dzu[i] = 0.0;
+            if lo[i].is_finite() {
+                let sl = it.w[i] - lo[i];
+                dzl[i] = mu / sl - it.zl[i] - it.zl[i] / sl * step_w[i];
+            }
+            if hi[i].is_finite() {
+                let su = hi[i] - it.w[i];
+                dzu[i] = mu / su - it.zu[i] + it.zu[i] / su * step_w[i];
+            }
+        }
+        let alpha_du = dual_step_max(&it.zl, &dzl, tau).min(dual_step_max(&it.zu, &dzu, tau));
+        for r in 0..m {
+            it.y[r] += alpha_pr * step_y[r];
+        }
+        it.w = new_w;
+        for i in 0..n {
+            if lo[i].is_finite() {
+                let sl = it.w[i] - lo[i];
+                let z = it.zl[i] + alpha_du * dzl[i];
+                it.zl[i] = z
+                    .min(s.kappa_sigma * mu / sl)
+                    .max(mu / (s.kappa_sigma * sl));
+            }
+            if hi[i].is_finite() {
+                let su = hi[i] - it.w[i];
+                let z = it.zu[i] + alpha_du * dzu[i];
+                it.zu[i] = z
+                    .min(s.kappa_sigma * mu / su)
+                    .max(mu / (s.kappa_sigma * su));
+            }
+        }
+        ev = tev;
+        ctx.iter += 1;
+        log = IterationLog {
+            iter: ctx.iter,
+            restoration: in_resto,
+            objective: 0.0,
+            inf_pr: 0.0,
+            inf_du: 0.0,
+            lg_mu: mu.log10(),
+            d_norm: max_abs(&step_w) * alpha_pr,
+            lg_rg: if ic.delta_w > 0.0 {
+                ic.delta_w.log10()
+            } else {
+                f64::NEG_INFINITY
+            },
+            alpha_du,
+            alpha_pr,
+            ls: trials,
+        };
+    }
+}
+
+/// Runs the restoration phase from `it`; returns the point to continue the main iteration
+/// from, or the final status (`LocalInfeasibility` when the restoration problem converged to a
+/// point that is still infeasible).
+fn restore(
+    nlp: &dyn InternalNlp,
+    ctx: &mut Context,
+    it: &Iterate,
+    ev: &crate::ipm::Evals,
+    request: &RestorationRequest,
+    un: &Unscaling,
+) -> Result<Iterate, (Status, String)> {
+    let s = ctx.settings;
+    let n = nlp.n();
+    let m = nlp.m();
+    let rho = s.resto_penalty_parameter;
+    let mu_r = request.mu.max(max_abs(&ev.c));
+    let resto = RestorationNlp::new(nlp, &it.w, rho, mu_r);
+    let (p, nn) = resto.elastic_start(&ev.c, mu_r);
+    let mut w = it.w.clone();
+    w.extend_from_slice(&p);
+    w.extend_from_slice(&nn);
+    let mut zl: Vec<f64> = it.zl.iter().map(|z| z.min(rho)).collect();
+    zl.extend(p.iter().map(|v| mu_r / v));
+    zl.extend(nn.iter().map(|v| mu_r / v));
+    let mut zu: Vec<f64> = it.zu.iter().map(|z| z.min(rho)).collect();
+    zu.extend(std::iter::repeat_n(0.0, 2 * m));
+    let start = Iterate {
+        w,
+        y: vec![0.0; m],
+        zl,
+        zu,
+    };
+    let lo = nlp.lower().to_vec();
+    let hi = nlp.upper().to_vec();
+    let barrier = Barrier {
+        lo: &lo,
+        hi: &hi,
+        kappa_d: s.kappa_d,
+    };
+    let theta_entry = request.theta;
+    let kappa = s.required_infeasibility_reduction;
+    let mu_main = request.mu;
+    let filter = request.filter;
+    let exit = |wr: &[f64]| -> bool {
+        let w = &wr[..n];
+        let mut c = vec![0.0; m];
+        if nlp.constraints(w, &mut c).is_err() {
+            return false;
+        }
+        let theta = norm1(&c);
+        if theta > kappa * theta_entry {
+            return false;
+        }
+        let Ok(f) = nlp.objective(w) else {
+            return false;
+        };
+        match barrier.phi(f, w, mu_main) {
+            Some(phi) => filter.acceptable(theta, phi),
+            None => false,
+        }
+    };
+    let resto_un = Unscaling {
+        obj: 1.0,
+        row: vec![1.0; m],
+    };
+    let _ = un;
+    let result = run(
+        &resto,
+        ctx,
+        start,
+        mu_r,
+        false,
+        Mode::Restoration { exit: &exit },
+        &resto_un,
+    );
+    let wr = &result.iterate.w;
+    let reset = |z: f64| {
+        if z > s.bound_mult_reset_threshold {
+            s.bound_mult_init_val
+        } else {
+            z
+        }
+    };
+    let back = Iterate {
+        w: wr[..n].to_vec(),
+        y: vec![0.0; m],
+        zl: result.iterate.zl[..n].iter().map(|&z| reset(z)).collect(),
+        zu: result.iterate.zu[..n].iter().map(|&z| reset(z)).collect(),
+    };
+    match result.outcome {
+        Outcome::RestorationExit => Ok(back),
+        Outcome::Converged(_) => {
+            let mut c = vec![0.0; m];
+            let infeasible = match nlp.constraints(&back.w, &mut c) {
+                Ok(()) => c
+                    .iter()
+                    .zip(&un.row)
+                    .any(|(c, d)| (c / d).abs() > s.constr_viol_tol),
+                Err(_) => true,
+            };
+            if infeasible {
+                Err((
+                    Status::LocalInfeasibility,
+                    "the restoration phase converged to a point of nonzero infeasibility".into(),
+                ))
+            } else {
+                Ok(back)
+            }
+        }
+        Outcome::Fail(Status::NumericalTrouble, msg) => Err((
+            Status::NumericalTrouble,
+            format!("restoration failed: {msg}"),
+        )),
+        Outcome::Fail(status, msg) => Err((status, msg)),
+    }
+}
+
+/// Solves a user problem (the body of [`crate::Solver::solve`]).
 pub(crate) fn solve(
     settings: &Settings,
     problem: &dyn Problem,
     warm_start: Option<&WarmStart>,
 ) -> Solution {
-    let _ = (settings, warm_start);
+    let start = Instant::now();
     let n = problem.num_variables();
     let m = problem.num_constraints();
-    let mut x = vec![0.0; n];
-    problem.initial_point(&mut x);
-    Solution {
-        status: Status::NumericalTrouble,
-        x,
+    let invalid = |x: Vec<f64>, msg: String| Solution {
+        status: Status::InvalidProblem,
         objective: f64::NAN,
-        constraints: vec![0.0; m],
+        constraints: vec![f64::NAN; m],
         lambda: vec![0.0; m],
         z_lower: vec![0.0; n],
         z_upper: vec![0.0; n],
-        stats: Statistics::default(),
+        stats: Statistics {
+            wall_time: start.elapsed(),
+            ..Default::default()
+        },
         history: Vec::new(),
-        message: "the interior-point iteration is not implemented yet".into(),
+        message: msg,
+        x,
+    };
+    let mut x0 = vec![0.0; n];
+    problem.initial_point(&mut x0);
+    if let Some(ws) = warm_start {
+        if ws.x.len() != n {
+            return invalid(
+                x0,
+                format!("warm start has {} values for {n} variables", ws.x.len()),
+            );
+        }
+        if settings.warm_start_init_point
+            && (ws.lambda.len() != m || ws.z_lower.len() != n || ws.z_upper.len() != n)
+        {
+            return invalid(x0, "warm start multipliers have wrong lengths".into());
+        }
+        x0 = ws.x.clone();
+    }
+    let exact = settings.hessian_approximation == HessianApproximation::Exact;
+    if exact && !problem.has_hessian() {
+        return invalid(
+            x0,
+            "the problem has no Hessian: use HessianApproximation::LimitedMemory".into(),
+        );
+    }
+    if !exact {
+        return invalid(
+            x0,
+            "the limited-memory Hessian is not available in this build".into(),
+        );
+    }
+    let sp = match ScaledProblem::new(problem, settings, &x0, exact) {
+        Ok(Ok(sp)) => sp,
+        Ok(Err(msg)) => return invalid(x0, msg),
+        Err(e) => {
+            let mut sol = invalid(x0, format!("at the starting point: {e}"));
+            sol.status = Status::EvaluationError;
+            return sol;
+        }
+    };
+    let nw = InternalNlp::n(&sp);
+    let mi = InternalNlp::m(&sp);
+    let lo = sp.lower().to_vec();
+    let hi = sp.upper().to_vec();
+    let warm = warm_start.is_some();
+    let (k1, k2) = if warm {
+        (
+            settings.warm_start_bound_push,
+            settings.warm_start_bound_frac,
+        )
+    } else {
+        (settings.bound_push, settings.bound_frac)
+    };
+    let (ks1, ks2) = if warm {
+        (
+            settings.warm_start_bound_push,
+            settings.warm_start_bound_frac,
+        )
+    } else {
+        (settings.slack_bound_push, settings.slack_bound_frac)
+    };
+    let mut w = sp.internal_x(&x0);
+    for i in 0..w.len() {
+        w[i] = push_inside(w[i], lo[i], hi[i], k1, k2);
+    }
+    let nf = sp.n_free;
+    match sp.scaled_row_values(&w) {
+        Ok(rows) => {
+            let mut slacks = vec![0.0; sp.n_slack];
+            for (k, sl) in sp.slack_of().iter().enumerate() {
+                if let Some(j) = sl {
+                    slacks[*j] = push_inside(rows[k], lo[nf + j], hi[nf + j], ks1, ks2);
+                }
+            }
+            w.extend_from_slice(&slacks);
+        }
+        Err(e) => {
+            let mut sol = invalid(x0, format!("at the starting point: {e}"));
+            sol.status = Status::EvaluationError;
+            return sol;
+        }
+    }
+    let mut zl: Vec<f64> = lo
+        .iter()
+        .map(|l| {
+            if l.is_finite() {
+                settings.bound_mult_init_val
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let mut zu: Vec<f64> = hi
+        .iter()
+        .map(|h| {
+            if h.is_finite() {
+                settings.bound_mult_init_val
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let mut y = vec![0.0; mi];
+    let mut init_multipliers = true;
+    if let (Some(ws), true) = (warm_start, settings.warm_start_init_point) {
+        init_multipliers = false;
+        let push = settings.warm_start_mult_bound_push;
+        let obj = sp.obj_scale;
+        for (k, &i) in sp.free().iter().enumerate() {
+            if lo[k].is_finite() {
+                zl[k] = (ws.z_lower[i] * obj).max(push);
+            }
+            if hi[k].is_finite() {
+                zu[k] = (ws.z_upper[i] * obj).max(push);
+            }
+        }
+        for (k, &r) in sp.rows().iter().enumerate() {
+            y[k] = ws.lambda[r] * obj / sp.row_scale[k];
+            if let Some(j) = sp.slack_of()[k] {
+                let idx = nf + j;
+                if lo[idx].is_finite() {
+                    zl[idx] = (-y[k]).max(push);
+                }
+                if hi[idx].is_finite() {
+                    zu[idx] = y[k].max(push);
+                }
+            }
+        }
+    }
+    let _ = nw;
+    let un = Unscaling {
+        obj: sp.obj_scale,
+        row: sp.row_scale.clone(),
+    };
+    let mut ctx = Context {
+        settings,
+        start,
+        iter: 0,
+        history: Vec::new(),
+        printed_lines: 0,
+        factor_time: Default::default(),
+    };
+    let result = run(
+        &sp,
+        &mut ctx,
+        Iterate { w, y, zl, zu },
+        settings.mu_init,
+        init_multipliers,
+        Mode::Main,
+        &un,
+    );
+    let _ = result.mu;
+    let (status, message) = match result.outcome {
+        Outcome::Converged(st) => (st, String::new()),
+        Outcome::RestorationExit => (
+            Status::NumericalTrouble,
+            "unexpected restoration exit".into(),
+        ),
+        Outcome::Fail(st, msg) => (st, msg),
+    };
+    finish(&sp, &result.iterate, status, message, ctx, settings)
+}
+
+/// Converts the final internal iterate into the user's terms.
+fn finish(
+    sp: &ScaledProblem,
+    it: &Iterate,
+    status: Status,
+    message: String,
+    ctx: Context,
+    settings: &Settings,
+) -> Solution {
+    let problem = sp.problem();
+    let (n, m) = sp.user_sizes();
+    let x = sp.user_x(&it.w[..sp.n_free]);
+    let objective = problem.objective(&x).unwrap_or(f64::NAN);
+    let mut constraints = vec![f64::NAN; m];
+    let _ = problem.constraints(&x, &mut constraints);
+    let obj = sp.obj_scale;
+    let mut lambda = vec![0.0; m];
+    for (k, &r) in sp.rows().iter().enumerate() {
+        lambda[r] = it.y[k] * sp.row_scale[k] / obj;
+    }
+    let mut z_lower = vec![0.0; n];
+    let mut z_upper = vec![0.0; n];
+    for (k, &i) in sp.free().iter().enumerate() {
+        z_lower[i] = it.zl[k] / obj;
+        z_upper[i] = it.zu[k] / obj;
+    }
+    // Gradient of the Lagrangian in user terms (gives the fixed variables' multipliers).
+    let mut grad = vec![0.0; n];
+    let mut dual_inf = f64::NAN;
+    if problem.gradient(&x, &mut grad).is_ok() {
+        let structure = problem.jacobian_structure();
+        let mut jv = vec![0.0; structure.len()];
+        if problem.jacobian_values(&x, &mut jv).is_ok() {
+            for (k, &(r, c)) in structure.iter().enumerate() {
+                grad[c] += jv[k] * lambda[r];
+            }
+            for &(i, _) in &sp.fixed {
+                if grad[i] >= 0.0 {
+                    z_lower[i] = grad[i];
+                } else {
+                    z_upper[i] = -grad[i];
+                }
+            }
+            dual_inf = (0..n)
+                .map(|i| (grad[i] - z_lower[i] + z_upper[i]).abs())
+                .fold(0.0, f64::max);
+        }
+    }
+    let mut xl = vec![0.0; n];
+    let mut xu = vec![0.0; n];
+    problem.variable_bounds(&mut xl, &mut xu);
+    let mut gl = vec![0.0; m];
+    let mut gu = vec![0.0; m];
+    problem.constraint_bounds(&mut gl, &mut gu);
+    let mut primal_inf = 0.0f64;
+    for i in 0..m {
+        primal_inf = primal_inf
+            .max(gl[i] - constraints[i])
+            .max(constraints[i] - gu[i]);
+    }
+    for i in 0..n {
+        primal_inf = primal_inf.max(xl[i] - x[i]).max(x[i] - xu[i]);
+    }
+    if settings.print_level >= 1 {
+        eprintln!(
+            "solver: {status:?} after {} iterations, objective {objective:.10e}, constraint violation {primal_inf:.2e}, dual infeasibility {dual_inf:.2e}{}",
+            ctx.iter,
+            if message.is_empty() { String::new() } else { format!(" ({message})") }
+        );
+    }
+    Solution {
+        status,
+        x,
+        objective,
+        constraints,
+        lambda,
+        z_lower,
+        z_upper,
+        stats: Statistics {
+            iterations: ctx.iter,
+            wall_time: ctx.start.elapsed(),
+            function_evaluation_time: sp.eval_time.get(),
+            factorization_time: ctx.factor_time,
+            primal_infeasibility: primal_inf,
+            dual_infeasibility: dual_inf,
+        },
+        history: ctx.history,
+        message,
     }
 }

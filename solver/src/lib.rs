@@ -12,8 +12,15 @@
 //! # }
 //! ```
 
+pub mod collection;
+mod filter;
 mod ipm;
+mod kkt;
+pub mod linear;
+mod log;
+mod nlp;
 mod problem;
+mod restoration;
 mod settings;
 
 pub use problem::{EvalError, EvalResult, Problem};

@@ -1,0 +1,321 @@
+//! The primal-dual KKT system of a barrier subproblem and IPOPT's inertia correction.
+//!
+//! ```text
+//! [ W + Σ + δ_w I   Jᵀ      ] [dw]   [r_w]
+//! [ J              −δ_c I   ] [dy] = [r_c]
+//! ```
+//! with `Σ = Z_L/(w − w_L) + Z_U/(w_U − w)` (the bound multipliers eliminated). For the
+//! barrier direction to be a descent direction the matrix must have exactly `n` positive and
+//! `m` negative eigenvalues; [`InertiaCorrection`] chooses δ_w, δ_c until it has
+//! (Wächter & Biegler 2006, Algorithm IC).
+
+use std::time::{Duration, Instant};
+
+use crate::linear::{FaerLdlt, Inertia, LinearSolver, LinearSolverError, SymmetricPattern};
+use crate::Settings;
+
+/// The KKT matrix of fixed structure, its factorization and solves with refinement.
+pub(crate) struct Kkt {
+    n: usize,
+    m: usize,
+    pattern: SymmetricPattern,
+    hess_pos: Vec<usize>,
+    jac_pos: Vec<usize>,
+    diag_pos: Vec<usize>,
+    values: Vec<f64>,
+    solver: Box<dyn LinearSolver>,
+    pub factor_time: Duration,
+    min_refine: usize,
+    max_refine: usize,
+    residual_ratio_max: f64,
+    residual: Vec<f64>,
+    correction: Vec<f64>,
+}
+
+/// Relative residual above which a solve counts as failed (IPOPT `residual_ratio_singular`).
+const RESIDUAL_RATIO_SINGULAR: f64 = 1e-5;
+
+impl Kkt {
+    /// Analyzes the pattern of the KKT matrix for `n` primal variables and `m` constraints.
+    pub fn new(
+        n: usize,
+        m: usize,
+        hess_structure: &[(usize, usize)],
+        jac_structure: &[(usize, usize)],
+        settings: &Settings,
+    ) -> Result<Kkt, LinearSolverError> {
+        let dim = n + m;
+        let mut entries = Vec::with_capacity(hess_structure.len() + jac_structure.len() + dim);
+        entries.extend_from_slice(hess_structure);
+        entries.extend(jac_structure.iter().map(|&(r, c)| (n + r, c)));
+        entries.extend((0..dim).map(|i| (i, i)));
+        let (pattern, pos) = SymmetricPattern::from_entries(dim, &entries);
+        let nh = hess_structure.len();
+        let nj = jac_structure.len();
+        let hess_pos = pos[..nh].to_vec();
+        let jac_pos = pos[nh..nh + nj].to_vec();
+        let diag_pos = pos[nh + nj..].to_vec();
+        let mut solver: Box<dyn LinearSolver> = Box::new(FaerLdlt::new(settings.kkt_ordering));
+        let t = Instant::now();
+        solver.analyze(&pattern)?;
+        let values = vec![0.0; pattern.nnz()];
+        Ok(Kkt {
+            n,
+            m,
+            hess_pos,
+            jac_pos,
+            diag_pos,
+            values,
+            solver,
+            factor_time: t.elapsed(),
+            min_refine: settings.min_refinement_steps,
+            max_refine: settings.max_refinement_steps,
+            residual_ratio_max: settings.residual_ratio_max,
+            residual: vec![0.0; dim],
+            correction: vec![0.0; dim],
+            pattern,
+        })
+    }
+
+    /// Dimension `n + m`.
+    pub fn dim(&self) -> usize {
+        self.n + self.m
+    }
+
+    /// Assembles `[[H + diag + δ_w I, Jᵀ], [J, −δ_c I]]` and factorizes it.
+    /// `hess` may be empty (a zero Hessian). `extra` adds dense low-rank columns? no: plain.
+    pub fn factorize(
+        &mut self,
+        hess: &[f64],
+        jac: &[f64],
+        diag: &[f64],
+        delta_w: f64,
+        delta_c: f64,
+    ) -> Result<Inertia, LinearSolverError> {
+        self.values.iter_mut().for_each(|v| *v = 0.0);
+        for (k, &p) in self.hess_pos.iter().enumerate() {
+            if let Some(h) = hess.get(k) {
+                self.values[p] += h;
+            }
+        }
+        for (k, &p) in self.jac_pos.iter().enumerate() {
+            self.values[p] += jac[k];
+        }
+        for i in 0..self.n {
+            self.values[self.diag_pos[i]] += diag[i] + delta_w;
+        }
+        for r in 0..self.m {
+            self.values[self.diag_pos[self.n + r]] -= delta_c;
+        }
+        let t = Instant::now();
+        let result = self.solver.factorize(&self.values);
+        self.factor_time += t.elapsed();
+        result
+    }
+
+    /// Solves with the last factorization and iterative refinement against the factored
+    /// matrix. Returns the final relative residual `‖b − K x‖∞ / (‖K‖ ‖x‖∞ + ‖b‖∞)`;
+    /// `Err(Singular)` when it stays above 1e-5 (the factorization is too inaccurate).
+    pub fn solve(&mut self, rhs: &[f64], sol: &mut [f64]) -> Result<f64, LinearSolverError> {
+        let t = Instant::now();
+        let result = self.solve_refined(rhs, sol);
+        self.factor_time += t.elapsed();
+        result
+    }
+
+    fn solve_refined(&mut self, rhs: &[f64], sol: &mut [f64]) -> Result<f64, LinearSolverError> {
+        sol.copy_from_slice(rhs);
+        self.solver.solve(sol)?;
+        let kmax = self.values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let bmax = rhs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let ratio = |kkt: &mut Kkt, sol: &[f64]| -> f64 {
+            kkt.pattern.multiply(&kkt.values, sol, &mut kkt.residual);
+            let mut rmax = 0.0f64;
+            for (r, b) in kkt.residual.iter_mut().zip(rhs) {
+                *r = b - *r;
+                rmax = rmax.max(r.abs());
+            }
+            let xmax = sol.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let denom = kmax * xmax + bmax;
+            if denom == 0.0 {
+                0.0
+            } else {
+                rmax / denom
+            }
+        };
+        let mut current = ratio(self, sol);
+        if !current.is_finite() {
+            return Err(LinearSolverError::Singular);
+        }
+        let mut steps = 0;
+        while steps < self.max_refine
+            && (steps < self.min_refine || current > self.residual_ratio_max)
+        {
+            self.correction.copy_from_slice(&self.residual);
+            self.solver.solve(&mut self.correction)?;
+            let backup: Vec<f64> = sol.to_vec();
+            for (s, c) in sol.iter_mut().zip(&self.correction) {
+                *s += c;
+            }
+            let next = ratio(self, sol);
+            steps += 1;
+            if !next.is_finite() || next > 0.9 * current && steps > self.min_refine {
+                if !(next.is_finite() && next <= current) {
+                    sol.copy_from_slice(&backup);
+                    // Recompute the residual of the restored solution for consistency.
+                    let _ = ratio(self, sol);
+                } else {
+                    current = next;
+                }
+                break;
+            }
+            current = next;
+        }
+        if current > RESIDUAL_RATIO_SINGULAR {
+            return Err(LinearSolverError::Singular);
+        }
+        Ok(current)
+    }
+}
+
+/// IPOPT's inertia-correction state carried across iterations.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct InertiaCorrection {
+    /// δ_w of the last iteration that needed one (0 if none yet).
+    delta_w_last: f64,
+    /// Consecutive iterations that needed δ_c > 0.
+    jac_degenerate_iters: usize,
+    /// After 3 such iterations δ_c is used from the start (IPOPT's `jac_degenerate`).
+    jac_degenerate: bool,
+    /// The perturbations used in the last successful factorization.
+    pub delta_w: f64,
+    pub delta_c: f64,
+}
+
+/// Why the correction gave up.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum CorrectionFailure {
+    /// δ_w exceeded `max_hessian_perturbation`.
+    TooLarge,
+    /// The linear solver failed for another reason.
+    Linear(LinearSolverError),
+}
+
+impl InertiaCorrection {
+    fn next_delta_w(&self, current: f64, s: &Settings) -> f64 {
+        if current == 0.0 {
+            if self.delta_w_last == 0.0 {
+                s.first_hessian_perturbation
+            } else {
+                (s.perturb_dec_fact * self.delta_w_last).max(s.min_hessian_perturbation)
+            }
+        } else if self.delta_w_last == 0.0 {
+            s.perturb_inc_fact_first * current
+        } else {
+            s.perturb_inc_fact * current
+        }
+    }
+
+    /// Factorizes the KKT matrix with the smallest perturbation that gives inertia `(n, m, 0)`.
+    /// With `at_least` > 0 the search starts above that δ_w (used when a solve with the
+    /// previous factorization was too inaccurate).
+    pub fn factorize(
+        &mut self,
+        kkt: &mut Kkt,
+        hess: &[f64],
+        jac: &[f64],
+        diag: &[f64],
+        mu: f64,
+        at_least: f64,
+        s: &Settings,
+    ) -> Result<(), CorrectionFailure> {
+        let (n, m) = (kkt.n, kkt.m);
+        let delta_c_value =
+            s.jacobian_regularization_value * mu.powf(s.jacobian_regularization_exponent);
+        let mut delta_c = if self.jac_degenerate {
+            delta_c_value
+        } else {
+            0.0
+        };
+        let mut delta_w = if at_least > 0.0 {
+            self.next_delta_w(at_least, s)
+        } else {
+            0.0
+        };
+        let mut used_delta_c = delta_c > 0.0;
+        loop {
+            if delta_w > s.max_hessian_perturbation {
+                return Err(CorrectionFailure::TooLarge);
+            }
+            match kkt.factorize(hess, jac, diag, delta_w, delta_c) {
+                Ok(Inertia {
+                    positive,
+                    negative,
+                    zero,
+                }) if positive == n && negative == m && zero == 0 => {
+                    break;
+                }
+                Ok(Inertia { negative, .. }) if negative < m && delta_c == 0.0 => {
+                    // Too few negative eigenvalues: the Jacobian looks rank deficient.
+                    delta_c = delta_c_value;
+                    used_delta_c = true;
+                }
+                Ok(_) => delta_w = self.next_delta_w(delta_w, s),
+                Err(LinearSolverError::Singular) => {
+                    if delta_c == 0.0 {
+                        delta_c = delta_c_value;
+                        used_delta_c = true;
+                    } else {
+                        delta_w = self.next_delta_w(delta_w, s);
+                    }
+                }
+                Err(e) => return Err(CorrectionFailure::Linear(e)),
+            }
+        }
+        if delta_w > 0.0 {
+            self.delta_w_last = delta_w;
+        }
+        if used_delta_c {
+            self.jac_degenerate_iters += 1;
+            if self.jac_degenerate_iters >= 3 {
+                self.jac_degenerate = true;
+            }
+        } else {
+            self.jac_degenerate_iters = 0;
+        }
+        self.delta_w = delta_w;
+        self.delta_c = delta_c;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 2-variable, 1-constraint KKT matrix: W = diag(1, -1) is indefinite but positive
+    /// on the null space of J = [0, 1]; the inertia is right without correction.
+    #[test]
+    fn inertia_correct_without_perturbation() {
+        let s = Settings::default();
+        let mut kkt = Kkt::new(2, 1, &[(0, 0), (1, 1)], &[(0, 1)], &s).unwrap();
+        let mut ic = InertiaCorrection::default();
+        ic.factorize(&mut kkt, &[1.0, -1.0], &[1.0], &[0.0, 0.0], 0.1, 0.0, &s)
+            .unwrap();
+        assert_eq!(ic.delta_w, 0.0);
+        // J = [1, 0] leaves the negative curvature in the null space: δ_w must exceed 1.
+        let mut kkt = Kkt::new(2, 1, &[(0, 0), (1, 1)], &[(0, 0)], &s).unwrap();
+        let mut ic = InertiaCorrection::default();
+        ic.factorize(&mut kkt, &[1.0, -1.0], &[1.0], &[0.0, 0.0], 0.1, 0.0, &s)
+            .unwrap();
+        assert!(ic.delta_w > 1.0, "delta_w = {}", ic.delta_w);
+        let rhs = [1.0, 2.0, 3.0];
+        let mut sol = [0.0; 3];
+        kkt.solve(&rhs, &mut sol).unwrap();
+        // Check K sol = rhs with K = [[1+dw, 0, 1], [0, -1+dw, 0], [1, 0, 0]].
+        let dw = ic.delta_w;
+        assert!(((1.0 + dw) * sol[0] + sol[2] - 1.0).abs() < 1e-10);
+        assert!(((-1.0 + dw) * sol[1] - 2.0).abs() < 1e-10);
+        assert!((sol[0] - 3.0).abs() < 1e-10);
+    }
+}
