@@ -14,18 +14,21 @@
 //! may be negative (Laurent monomials, from division by a monomial).
 //!
 //! The part of a trigonometric argument that is not an integer combination of symbols
-//! (constants, rational multiples like `theta/2`, products) becomes one opaque angle,
-//! sign-normalized so that `sin(-u) = -sin(u)` and `cos(-u) = cos(u)` are applied.
+//! (constants, rational multiples like `theta/2`, products, and multiples larger than
+//! [`MAX_EXPANDED_MULTIPLE`]) becomes one opaque angle, sign-normalized so that
+//! `sin(-u) = -sin(u)` and `cos(-u) = cos(u)` are applied.
 //!
 //! # What is guaranteed
 //! For polynomials in symbols and in sines and cosines of integer-linear combinations of
-//! symbols, with rational coefficients, division only by monomials in symbols and by
+//! symbols (multiples up to [`MAX_EXPANDED_MULTIPLE`]), with rational coefficients, division only by monomials in symbols and by
 //! constants (the class of rigid-body mass matrices, Coriolis terms and kinematics):
 //! two expressions are equal as functions exactly when their canonical ids are equal,
 //! and `canonical` is idempotent.
 //!
 //! Outside that class the form is still a correct rewriting (it evaluates equal), but it
-//! may miss identities: `P * P^-1` for a non-monomial `P` is not cancelled, relations
+//! may miss identities: `P * P^-1` for a non-monomial `P` is not cancelled, square roots
+//! are only reduced by `sqrt(P)^2 = P` (not `sqrt(4x) = 2 sqrt(x)` or `sqrt(P) sqrt(Q) =
+//! sqrt(PQ)`), relations
 //! between different opaque angles (`sin(theta)` vs `2 sin(theta/2) cos(theta/2)`) are not
 //! found, and trigonometric and square-root atoms with negative exponents are not reduced.
 
@@ -34,6 +37,12 @@ use std::collections::{BTreeMap, HashMap};
 use std::rc::Rc;
 
 use super::{Arena, ExprError, ExprId, Node, Rational, SymbolId};
+
+/// Largest `|n|` for which `sin(n s)` and `cos(n s)` are expanded into powers of
+/// `sin s` and `cos s`. The expansion has degree `|n|` and its coefficients grow like
+/// `2^|n|`, so larger multiples (which no planar mechanism produces) stay in the opaque
+/// part of the angle instead of costing time and floating-point accuracy.
+pub const MAX_EXPANDED_MULTIPLE: i64 = 12;
 
 /// What a trigonometric atom is the sine or cosine of.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
@@ -417,7 +426,7 @@ impl<'a> Canonicalizer<'a> {
                 _ => None,
             };
             match (single_symbol, c.to_i64()) {
-                (Some(s), Some(n)) => linear.push((s, n)),
+                (Some(s), Some(n)) if n.abs() <= MAX_EXPANDED_MULTIPLE => linear.push((s, n)),
                 _ => {
                     rest.terms.insert(m.clone(), *c);
                 }

@@ -38,6 +38,7 @@ mod rational;
 mod substitute;
 
 pub use arena::{Arena, ExprId, Node, SymbolId};
+pub use canonical::MAX_EXPANDED_MULTIPLE;
 pub use error::ExprError;
 pub use eval::Program;
 pub use rational::Rational;

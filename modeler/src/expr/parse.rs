@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! sum     := product (("+" | "-") product)*
-//! product := unary (("*" | "/") unary)*
+//! product := "-"? unary (("*" | "/") unary)*
 //! unary   := "-" unary | power
 //! power   := primary ("^" ("-"? integer | "(" "-"? integer ")"))?
 //! primary := number | name | ("sin" | "cos" | "sqrt") "(" sum ")" | "(" sum ")"
@@ -93,17 +93,23 @@ impl Parser<'_> {
         }
     }
 
+    /// A whole chain `a*b/c*d` is built as one n-ary product, so that `3*(a + b)*y` is
+    /// not first distributed into `3*a + 3*b` (what the pairwise `3*(a + b)` would do).
+    /// A leading minus belongs to the whole chain (`-a*b = (-1)*a*b`), for the same reason.
     fn product(&mut self) -> Result<ExprId, ExprError> {
-        let mut acc = self.unary()?;
+        let mut factors = Vec::new();
+        if self.eat('-') {
+            factors.push(self.arena.int(-1));
+        }
+        factors.push(self.unary()?);
         loop {
             if self.eat('*') {
-                let f = self.unary()?;
-                acc = self.arena.mul(acc, f);
+                factors.push(self.unary()?);
             } else if self.eat('/') {
                 let f = self.unary()?;
-                acc = self.arena.div(acc, f);
+                factors.push(self.arena.pow(f, -1));
             } else {
-                return Ok(acc);
+                return Ok(self.arena.product(&factors));
             }
         }
     }

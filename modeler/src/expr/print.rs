@@ -347,6 +347,14 @@ impl Printer<'_> {
                     format!("\\frac{{{n}}}{{{d}}}")
                 } else if dn == 1 {
                     format!("{n}/{d}")
+                } else if f.den.len() == 1
+                    && f.den[0].1 == 1
+                    && matches!(self.arena.node(f.den[0].0), Node::Add(_))
+                {
+                    // `x/(2*(a + b))` would read back as `x/(2*a + 2*b)`: a rational
+                    // factor times a sum is distributed on construction.
+                    let sum = self.parens(self.expr(f.den[0].0));
+                    format!("{n}/{}/{sum}", f.den_coef)
                 } else {
                     format!("{n}/({d})")
                 }
