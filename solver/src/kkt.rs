@@ -312,10 +312,10 @@ mod tests {
         let rhs = [1.0, 2.0, 3.0];
         let mut sol = [0.0; 3];
         kkt.solve(&rhs, &mut sol).unwrap();
-        // Check K sol = rhs with K = [[1+dw, 0, 1], [0, -1+dw, 0], [1, 0, 0]].
-        let dw = ic.delta_w;
+        // Check K sol = rhs with K = [[1+dw, 0, 1], [0, -1+dw, 0], [1, 0, -dc]].
+        let (dw, dc) = (ic.delta_w, ic.delta_c);
         assert!(((1.0 + dw) * sol[0] + sol[2] - 1.0).abs() < 1e-10);
         assert!(((-1.0 + dw) * sol[1] - 2.0).abs() < 1e-10);
-        assert!((sol[0] - 3.0).abs() < 1e-10);
+        assert!((sol[0] - dc * sol[2] - 3.0).abs() < 1e-10);
     }
 }

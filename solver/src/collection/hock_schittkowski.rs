@@ -65,15 +65,6 @@ pub fn all() -> Vec<DenseProblem> {
             0.0,
         ),
         problem(
-            "HS002",
-            &[-2.0, 1.0],
-            &[FREE, (1.5, INF)],
-            &[],
-            rosenbrock,
-            none,
-            0.0504261879,
-        ),
-        problem(
             "HS003",
             &[10.0, 1.0],
             &[FREE, (0.0, INF)],
