@@ -793,7 +793,15 @@ fn run(
                     };
                     continue;
                 }
-                Err((status, msg)) => return fail(it, mu, status, msg),
+                Err((status, msg, last)) => {
+                    // Report the restoration's point: it is the least-infeasible one found.
+                    let keep = if status == Status::LocalInfeasibility {
+                        last
+                    } else {
+                        it
+                    };
+                    return fail(keep, mu, status, msg);
+                }
             }
         };
         if augment {
@@ -865,7 +873,7 @@ fn restore(
     ev: &crate::ipm::Evals,
     request: &RestorationRequest,
     un: &Unscaling,
-) -> Result<Iterate, (Status, String)> {
+) -> Result<Iterate, (Status, String, Iterate)> {
     let s = ctx.settings;
     let n = nlp.n();
     let m = nlp.m();
@@ -959,6 +967,7 @@ fn restore(
                 Err((
                     Status::LocalInfeasibility,
                     "the restoration phase converged to a point of nonzero infeasibility".into(),
+                    back,
                 ))
             } else {
                 Ok(back)
@@ -967,8 +976,9 @@ fn restore(
         Outcome::Fail(Status::NumericalTrouble, msg) => Err((
             Status::NumericalTrouble,
             format!("restoration failed: {msg}"),
+            back,
         )),
-        Outcome::Fail(status, msg) => Err((status, msg)),
+        Outcome::Fail(status, msg) => Err((status, msg, back)),
     }
 }
 

@@ -13,6 +13,7 @@
 //! ```
 
 pub mod collection;
+pub mod derivative_check;
 mod filter;
 mod ipm;
 mod kkt;
@@ -23,6 +24,9 @@ mod problem;
 mod restoration;
 mod settings;
 
+pub use derivative_check::{
+    derivative_check, DerivativeCheckOptions, DerivativeKind, Mismatch, Report,
+};
 pub use problem::{EvalError, EvalResult, Problem};
 pub use settings::{
     HessianApproximation, KktOrdering, MuStrategy, ScalingMethod, Settings, SettingsError,

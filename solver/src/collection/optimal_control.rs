@@ -4,7 +4,7 @@
 //! Stage `k = 0..=N` holds `(θ_k, ω_k, u_k)` at indices `3k, 3k+1, 3k+2` (a stage-wise,
 //! banded layout). Objective `Σ h (θ_k² + 0.1 ω_k² + u_k²)`; constraints per step
 //! `θ_{k+1} − θ_k − h ω_{k+1} = 0` and `ω_{k+1} − ω_k + h sin θ_{k+1} − h u_k = 0`; bounds
-//! `|u| <= 0.5`, `ω >= −0.6`; the initial state is fixed through `x_L == x_U`.
+//! `|u| <= 0.2`, `ω >= −1`; the initial state is fixed through `x_L == x_U`.
 
 use crate::{EvalResult, Problem};
 
@@ -39,10 +39,10 @@ impl Problem for Pendulum {
         for k in 0..=self.steps {
             lower[3 * k] = f64::NEG_INFINITY;
             upper[3 * k] = f64::INFINITY;
-            lower[3 * k + 1] = -0.6;
+            lower[3 * k + 1] = -1.0;
             upper[3 * k + 1] = f64::INFINITY;
-            lower[3 * k + 2] = -0.5;
-            upper[3 * k + 2] = 0.5;
+            lower[3 * k + 2] = -0.2;
+            upper[3 * k + 2] = 0.2;
         }
         lower[0] = 1.0;
         upper[0] = 1.0;

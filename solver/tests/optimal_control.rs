@@ -1,0 +1,44 @@
+//! A discretized optimal control problem (banded, nonlinear, fixed initial state, active
+//! control bounds) solves; the ≥ 10 000-variable instance is `#[ignore]` in debug builds.
+
+use solver::collection::optimal_control::Pendulum;
+use solver::{Problem, Settings, Solver, Status};
+
+fn check(steps: usize) {
+    let p = Pendulum::new(steps);
+    let sol = Solver::new(Settings::default()).unwrap().solve(&p, None);
+    assert_eq!(
+        sol.status,
+        Status::Solved,
+        "{} after {} iterations",
+        sol.message,
+        sol.stats.iterations
+    );
+    // The fixed initial state is reported back with its value and a multiplier.
+    assert_eq!(sol.x[0], 1.0);
+    assert_eq!(sol.x[1], 0.0);
+    assert!(
+        sol.stats.dual_infeasibility < 1e-6,
+        "{}",
+        sol.stats.dual_infeasibility
+    );
+    assert!(sol.stats.primal_infeasibility < 1e-8);
+    // The torque bound |u| <= 0.2 (weaker than gravity at 1 rad) is active somewhere.
+    let umax = (0..=steps)
+        .map(|k| sol.x[3 * k + 2].abs())
+        .fold(0.0, f64::max);
+    assert!(umax <= 0.2 + 1e-9 && umax > 0.2 - 1e-6, "max |u| = {umax}");
+    assert!(sol.stats.iterations < 100);
+    assert_eq!(p.num_variables(), 3 * (steps + 1));
+}
+
+#[test]
+fn pendulum_200_steps() {
+    check(200);
+}
+
+#[test]
+#[ignore = "about 10 000 variables; run with --release -- --ignored"]
+fn pendulum_10_000_variables() {
+    check(3400);
+}
