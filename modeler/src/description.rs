@@ -229,6 +229,8 @@ fn toml_message(message: &str) -> String {
             Some((field, expected)) => format!("expected {expected}, found unknown key {field}"),
             None => format!("unexpected key {rest}"),
         }
+    } else if message == "duplicate key" {
+        "expected each key once per table, found a duplicate key".to_string()
     } else if message.starts_with("invalid") || message.contains("expected") {
         message.to_string()
     } else {
@@ -619,17 +621,17 @@ impl Checker<'_> {
                         break;
                     }
                     Some(p) => {
-                        if chain.contains(&p) {
-                            let names: Vec<&str> = chain
+                        if let Some(at_p) = chain.iter().position(|&b| b == p) {
+                            // Each body's parent follows it: `a -> b` reads "a hangs from b".
+                            let names: Vec<&str> = chain[at_p..]
                                 .iter()
-                                .rev()
+                                .chain(std::iter::once(&p))
                                 .map(|&b| bodies[b].name.as_str())
-                                .chain(std::iter::once(bodies[p].name.as_str()))
                                 .collect();
                             let first = joint_of_body[p].expect("checked above");
                             return Err(self.err(
                                 joint_spans[first],
-                                format!("expected the joints to form a tree rooted at `world`, but they form a cycle: {}", names.join(" -> ")),
+                                format!("expected the joints to form a tree rooted at `world`, but bodies hang from each other in a cycle: {}", names.join(" -> ")),
                             ));
                         }
                         chain.push(p);
@@ -818,17 +820,18 @@ impl Checker<'_> {
             None => None,
             Some(t) => {
                 let t = t.get_ref();
-                let centre =
-                    match t.centre.get_ref().as_str() {
-                        "mass" => TorsoCentre::Mass,
-                        "midpoint" => TorsoCentre::Midpoint,
-                        other => return Err(self.err(
+                let centre = match t.centre.get_ref().as_str() {
+                    "mass" => TorsoCentre::Mass,
+                    "midpoint" => TorsoCentre::Midpoint,
+                    other => {
+                        return Err(self.err(
                             self.string_start(&t.centre),
                             format!(
                                 "expected torso centre \"mass\" or \"midpoint\", found \"{other}\""
                             ),
-                        )),
-                    };
+                        ))
+                    }
+                };
                 let mut list = Vec::new();
                 for name in t.bodies.get_ref() {
                     let b = *body_index.get(name.get_ref()).ok_or_else(|| {
@@ -902,12 +905,14 @@ impl Checker<'_> {
                 let form = match s.form.get_ref().as_str() {
                     "implicit" => SpringForm::Implicit,
                     "explicit" => SpringForm::Explicit,
-                    other => return Err(self.err(
-                        self.string_start(&s.form),
-                        format!(
+                    other => {
+                        return Err(self.err(
+                            self.string_start(&s.form),
+                            format!(
                             "expected spring form \"implicit\" or \"explicit\", found \"{other}\""
                         ),
-                    )),
+                        ))
+                    }
                 };
                 let (stiff_dim, value_dim) = if revolute {
                     (Dimension::TORSIONAL_STIFFNESS, Dimension::NONE)
