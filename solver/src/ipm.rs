@@ -305,6 +305,26 @@ fn optimality_errors(
     }
 }
 
+/// Average complementarity `Σ (w − w_L) z_L + (w_U − w) z_U` over the bounded sides.
+fn average_complementarity(it: &Iterate, lo: &[f64], hi: &[f64]) -> f64 {
+    let (mut sum, mut count) = (0.0, 0usize);
+    for i in 0..it.w.len() {
+        if lo[i].is_finite() {
+            sum += (it.w[i] - lo[i]) * it.zl[i];
+            count += 1;
+        }
+        if hi[i].is_finite() {
+            sum += (hi[i] - it.w[i]) * it.zu[i];
+            count += 1;
+        }
+    }
+    if count == 0 {
+        0.0
+    } else {
+        sum / count as f64
+    }
+}
+
 /// Everything the main loop needs from the restoration phase when it is invoked.
 struct RestorationRequest<'a> {
     filter: &'a Filter,
@@ -403,6 +423,9 @@ fn run(
         .max(s.tol.min(s.compl_inf_tol) / (s.barrier_tol_factor + 1.0));
     let mut resto_returns = 0usize;
     let mut recorded = std::time::Duration::ZERO;
+    let mut free_mode = s.mu_strategy == MuStrategy::Adaptive && !in_resto;
+    let mut best_error = f64::INFINITY;
+    let mut stalled = 0usize;
 
     loop {
         jac_t_times(&jac_structure, &ev.jac, &it.y, &mut jty);
@@ -495,8 +518,25 @@ fn run(
 
         // ---------------------------------------------------------------- barrier parameter
         let mut mu_changed = false;
-        match s.mu_strategy {
-            MuStrategy::Monotone | MuStrategy::Adaptive => loop {
+        if free_mode {
+            // Leave free mode when the optimality error stalls (IPOPT's adaptive globalization,
+            // simplified: 5 iterations without a 1 % decrease of the best error so far).
+            if e0.error < 0.99 * best_error {
+                best_error = e0.error;
+                stalled = 0;
+            } else {
+                stalled += 1;
+            }
+            if stalled >= 5 {
+                free_mode = false;
+                mu = (0.8 * average_complementarity(&it, &lo, &hi)).max(mu_floor);
+                tau = s.tau_min.max(1.0 - mu);
+                filter.clear();
+                mu_changed = true;
+            }
+        }
+        if !free_mode {
+            loop {
                 let e_mu = optimality_errors(&it, &ev, &grad_lag, &lo, &hi, mu, s.s_max, un).error;
                 if e_mu > s.barrier_tol_factor * mu {
                     break;
@@ -511,7 +551,7 @@ fn run(
                 tau = s.tau_min.max(1.0 - mu);
                 filter.clear();
                 mu_changed = true;
-            },
+            }
         }
         if mu_changed && in_resto {
             nlp.set_barrier(mu);
@@ -571,6 +611,69 @@ fn run(
                 Status::NumericalTrouble,
                 "the KKT solves stayed inaccurate".into(),
             );
+        }
+        if free_mode {
+            // Mehrotra probing: an affine-scaling step (μ = 0) with the same factorization
+            // predicts how far complementarity can drop; μ = σ · average complementarity with
+            // σ = (μ_aff / μ_avg)³.
+            let avg = average_complementarity(&it, &lo, &hi);
+            if avg > 0.0 {
+                let mut rhs_aff = rhs.clone();
+                barrier.grad_phi(&ev.grad, &it.w, 0.0, &mut grad_phi);
+                for i in 0..n {
+                    rhs_aff[i] = -(grad_phi[i] + jty[i]);
+                }
+                let mut sol_aff = vec![0.0; n + m];
+                if kkt.solve(&rhs_aff, &mut sol_aff).is_ok() {
+                    let dw_aff = &sol_aff[..n];
+                    let alpha_p = primal_step_max(&it.w, dw_aff, &lo, &hi, 1.0);
+                    let (mut sum, mut count) = (0.0, 0usize);
+                    let mut alpha_d = 1.0f64;
+                    let mut dz = Vec::with_capacity(2 * n);
+                    for i in 0..n {
+                        if lo[i].is_finite() {
+                            let sl = it.w[i] - lo[i];
+                            let d = -it.zl[i] - it.zl[i] / sl * dw_aff[i];
+                            if d < 0.0 {
+                                alpha_d = alpha_d.min(-it.zl[i] / d);
+                            }
+                            dz.push((sl, dw_aff[i], it.zl[i], d));
+                        }
+                        if hi[i].is_finite() {
+                            let su = hi[i] - it.w[i];
+                            let d = -it.zu[i] + it.zu[i] / su * dw_aff[i];
+                            if d < 0.0 {
+                                alpha_d = alpha_d.min(-it.zu[i] / d);
+                            }
+                            dz.push((su, -dw_aff[i], it.zu[i], d));
+                        }
+                    }
+                    for (sl, ds, z, d) in dz {
+                        sum += (sl + alpha_p * ds) * (z + alpha_d * d);
+                        count += 1;
+                    }
+                    let mu_aff = sum / count.max(1) as f64;
+                    let sigma = (mu_aff / avg).powi(3).min(1.0);
+                    let new_mu = (sigma * avg).max(mu_floor).min(1e5);
+                    if new_mu != mu {
+                        mu = new_mu;
+                        tau = s.tau_min.max(1.0 - mu);
+                        filter.clear();
+                    }
+                }
+                barrier.grad_phi(&ev.grad, &it.w, mu, &mut grad_phi);
+                for i in 0..n {
+                    rhs[i] = -(grad_phi[i] + jty[i]);
+                }
+                if kkt.solve(&rhs, &mut sol).is_err() {
+                    return fail(
+                        it,
+                        mu,
+                        Status::NumericalTrouble,
+                        "the KKT solve failed".into(),
+                    );
+                }
+            }
         }
         let dw: Vec<f64> = sol[..n].to_vec();
         let dy: Vec<f64> = sol[n..].to_vec();
@@ -745,6 +848,14 @@ fn run(
 
         let Some((new_w, step_w, step_y, alpha_pr, augment, tev)) = accepted else {
             // ------------------------------------------------------------ restoration
+            if free_mode {
+                free_mode = false;
+                mu = (0.8 * average_complementarity(&it, &lo, &hi)).max(mu_floor);
+                tau = s.tau_min.max(1.0 - mu);
+                filter.clear();
+                ctx.iter += 1;
+                continue;
+            }
             if in_resto {
                 return fail(
                     it,

@@ -16,6 +16,8 @@ pub mod collection;
 pub mod derivative_check;
 mod filter;
 mod ipm;
+#[cfg(feature = "ipopt")]
+pub mod ipopt;
 mod kkt;
 pub mod linear;
 mod log;

@@ -70,3 +70,57 @@ fn hs071_matches_ipopt_iteration_count_and_multipliers() {
     );
     assert_eq!(sol.history.len(), sol.stats.iterations + 1);
 }
+
+#[test]
+fn adaptive_barrier_update_solves_the_selection() {
+    let solver = Solver::new(Settings {
+        mu_strategy: solver::MuStrategy::Adaptive,
+        ..Settings::default()
+    })
+    .unwrap();
+    for p in hock_schittkowski::all() {
+        let sol = solver.solve(&p, None);
+        let err = (sol.objective - p.optimum).abs() / p.optimum.abs().max(1.0);
+        assert!(
+            sol.status.is_success() && err <= 1e-6,
+            "{}: {:?} f = {}",
+            p.name,
+            sol.status,
+            sol.objective
+        );
+    }
+}
+
+#[test]
+fn warm_start_from_the_solution_converges_quickly() {
+    let p = hock_schittkowski::by_name("HS071").unwrap();
+    let cold = Solver::new(Settings::default()).unwrap().solve(&p, None);
+    let settings = Settings {
+        warm_start_init_point: true,
+        mu_init: 1e-6,
+        ..Settings::default()
+    };
+    let warm = Solver::new(settings)
+        .unwrap()
+        .solve(&p, Some(&cold.warm_start()));
+    assert_eq!(warm.status, Status::Solved);
+    assert!((warm.objective - cold.objective).abs() < 1e-8);
+    assert!(
+        warm.stats.iterations < cold.stats.iterations,
+        "warm {} vs cold {}",
+        warm.stats.iterations,
+        cold.stats.iterations
+    );
+    // A warm start of the wrong length is rejected, not solved.
+    let bad = solver::WarmStart {
+        x: vec![1.0; 3],
+        ..Default::default()
+    };
+    assert_eq!(
+        Solver::new(Settings::default())
+            .unwrap()
+            .solve(&p, Some(&bad))
+            .status,
+        Status::InvalidProblem
+    );
+}
