@@ -88,6 +88,8 @@ pub struct Arena {
     symbol_index: HashMap<String, SymbolId>,
     symbol_exprs: Vec<ExprId>,
     pub(crate) diff_memo: HashMap<(ExprId, SymbolId), ExprId>,
+    /// Canonicalization state kept between calls (see `canonical.rs`).
+    pub(crate) canon: Option<Box<super::canonical::CanonState>>,
     error: Option<ExprError>,
 }
 
@@ -107,6 +109,7 @@ impl Arena {
             symbol_index: HashMap::new(),
             symbol_exprs: Vec::new(),
             diff_memo: HashMap::new(),
+            canon: None,
             error: None,
         };
         arena.intern(Node::Const(Rational::ZERO));

@@ -34,7 +34,7 @@
 
 use std::cmp::Ordering;
 use std::collections::{BTreeMap, HashMap};
-use std::rc::Rc;
+use std::sync::Arc;
 
 use super::{Arena, ExprError, ExprId, Node, Rational, SymbolId};
 
@@ -173,42 +173,48 @@ fn mono_mul(a: &[(u32, i32)], b: &[(u32, i32)]) -> Result<Mono, ExprError> {
 }
 
 /// The state of one canonicalization: the atom table and the polynomials of visited nodes.
-struct Canonicalizer<'a> {
-    arena: &'a mut Arena,
+/// What canonicalization remembers between calls (kept in the arena): the atom table and
+/// the polynomial of every node visited so far. Nodes never change, so entries stay valid.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct CanonState {
     atoms: Vec<Atom>,
     atom_index: HashMap<Atom, u32>,
     /// For a sine atom, its cosine atom.
     cos_of_sin: HashMap<u32, u32>,
     /// For a `sqrt(P)` atom, the polynomial `P`.
-    sqrt_arg: HashMap<u32, Rc<Poly>>,
-    polys: HashMap<ExprId, Rc<Poly>>,
+    sqrt_arg: HashMap<u32, Arc<Poly>>,
+    polys: HashMap<ExprId, Arc<Poly>>,
     /// Sine and cosine polynomials of already expanded trigonometric arguments.
-    trig: HashMap<ExprId, (Rc<Poly>, Rc<Poly>)>,
+    trig: HashMap<ExprId, (Arc<Poly>, Arc<Poly>)>,
+}
+
+/// One canonicalization pass over the arena, with the state taken out of it.
+struct Canonicalizer<'a> {
+    arena: &'a mut Arena,
+    st: CanonState,
 }
 
 impl<'a> Canonicalizer<'a> {
     fn new(arena: &'a mut Arena) -> Self {
-        Canonicalizer {
-            arena,
-            atoms: Vec::new(),
-            atom_index: HashMap::new(),
-            cos_of_sin: HashMap::new(),
-            sqrt_arg: HashMap::new(),
-            polys: HashMap::new(),
-            trig: HashMap::new(),
-        }
+        let st = arena.canon.take().map(|b| *b).unwrap_or_default();
+        Canonicalizer { arena, st }
+    }
+
+    /// Put the state back into the arena.
+    fn finish(self) {
+        self.arena.canon = Some(Box::new(self.st));
     }
 
     fn atom(&mut self, a: Atom) -> u32 {
-        if let Some(&i) = self.atom_index.get(&a) {
+        if let Some(&i) = self.st.atom_index.get(&a) {
             return i;
         }
-        let i = self.atoms.len() as u32;
-        self.atoms.push(a);
-        self.atom_index.insert(a, i);
+        let i = self.st.atoms.len() as u32;
+        self.st.atoms.push(a);
+        self.st.atom_index.insert(a, i);
         if let Atom::Sin(angle) = a {
             let c = self.atom(Atom::Cos(angle));
-            self.cos_of_sin.insert(i, c);
+            self.st.cos_of_sin.insert(i, c);
         }
         i
     }
@@ -216,14 +222,14 @@ impl<'a> Canonicalizer<'a> {
     /// Insert `c * m` into `out`, applying `sin^2 = 1 - cos^2` and `sqrt(P)^2 = P`.
     fn add_reduced(&self, out: &mut Poly, m: Mono, c: Rational) -> Result<(), ExprError> {
         let reducible = m.iter().position(|&(a, e)| {
-            (e >= 2 && self.cos_of_sin.contains_key(&a))
-                || (e >= 2 && self.sqrt_arg.contains_key(&a))
+            (e >= 2 && self.st.cos_of_sin.contains_key(&a))
+                || (e >= 2 && self.st.sqrt_arg.contains_key(&a))
         });
         let Some(k) = reducible else {
             return out.add_term(m, c);
         };
         let (a, e) = m[k];
-        if let Some(&cos) = self.cos_of_sin.get(&a) {
+        if let Some(&cos) = self.st.cos_of_sin.get(&a) {
             // s^e = s^(e-2) (1 - c^2)
             let mut rest = m.clone();
             if e == 2 {
@@ -236,7 +242,7 @@ impl<'a> Canonicalizer<'a> {
             return self.add_reduced(out, with_cos, c.neg());
         }
         // sqrt(P)^e = sqrt(P)^(e mod 2) * P^(e div 2) for e >= 2.
-        let arg = Rc::clone(&self.sqrt_arg[&a]);
+        let arg = Arc::clone(&self.st.sqrt_arg[&a]);
         let (q, r) = (e / 2, e % 2);
         let mut rest = m.clone();
         if r == 0 {
@@ -338,7 +344,7 @@ impl<'a> Canonicalizer<'a> {
             (Angle::Opaque(_), Angle::Symbol(_)) => Ordering::Greater,
             (Angle::Opaque(p), Angle::Opaque(q)) => arena.structural_cmp(*p, *q),
         };
-        let (x, y) = (&self.atoms[a as usize], &self.atoms[b as usize]);
+        let (x, y) = (&self.st.atoms[a as usize], &self.st.atoms[b as usize]);
         rank(x).cmp(&rank(y)).then_with(|| match (x, y) {
             (Atom::Symbol(s), Atom::Symbol(t)) => arena.symbol_name(*s).cmp(arena.symbol_name(*t)),
             (Atom::Sin(p), Atom::Sin(q)) | (Atom::Cos(p), Atom::Cos(q)) => angle_cmp(p, q),
@@ -384,7 +390,7 @@ impl<'a> Canonicalizer<'a> {
             Angle::Symbol(s) => arena.symbol_expr(s),
             Angle::Opaque(e) => e,
         };
-        match self.atoms[a as usize] {
+        match self.st.atoms[a as usize] {
             Atom::Symbol(s) => self.arena.symbol_expr(s),
             Atom::Sin(u) => {
                 let e = angle_expr(self.arena, u);
@@ -419,7 +425,7 @@ impl<'a> Canonicalizer<'a> {
         let mut rest = Poly::default();
         for (m, c) in &arg.terms {
             let single_symbol = match m.as_slice() {
-                [(a, 1)] => match self.atoms[*a as usize] {
+                [(a, 1)] => match self.st.atoms[*a as usize] {
                     Atom::Symbol(s) => Some(s),
                     _ => None,
                 },
@@ -473,7 +479,7 @@ impl<'a> Canonicalizer<'a> {
     /// `sin(n s), cos(n s)` as polynomials in `sin s, cos s`.
     fn multiple_angle(&mut self, s: SymbolId, n: i64) -> Result<(Poly, Poly), ExprError> {
         let sa = self.atom(Atom::Sin(Angle::Symbol(s)));
-        let ca = self.cos_of_sin[&sa];
+        let ca = self.st.cos_of_sin[&sa];
         let (s1, c1) = (Poly::atom(sa), Poly::atom(ca));
         let mut sin = Poly::default();
         let mut cos = Poly::constant(Rational::ONE);
@@ -491,18 +497,18 @@ impl<'a> Canonicalizer<'a> {
         Ok((sin, cos))
     }
 
-    fn trig_of(&mut self, arg: ExprId) -> Result<(Rc<Poly>, Rc<Poly>), ExprError> {
-        if let Some(sc) = self.trig.get(&arg) {
+    fn trig_of(&mut self, arg: ExprId) -> Result<(Arc<Poly>, Arc<Poly>), ExprError> {
+        if let Some(sc) = self.st.trig.get(&arg) {
             return Ok(sc.clone());
         }
-        let p = Rc::clone(&self.polys[&arg]);
+        let p = Arc::clone(&self.st.polys[&arg]);
         let (s, c) = self.sin_cos(&p)?;
-        let sc = (Rc::new(s), Rc::new(c));
-        self.trig.insert(arg, sc.clone());
+        let sc = (Arc::new(s), Arc::new(c));
+        self.st.trig.insert(arg, sc.clone());
         Ok(sc)
     }
 
-    fn sqrt(&mut self, arg: &Rc<Poly>) -> Result<Poly, ExprError> {
+    fn sqrt(&mut self, arg: &Arc<Poly>) -> Result<Poly, ExprError> {
         if let Some(c) = arg.as_constant() {
             if let Some(r) = c.exact_sqrt() {
                 return Ok(Poly::constant(r));
@@ -510,13 +516,13 @@ impl<'a> Canonicalizer<'a> {
         }
         let e = self.to_expr(arg);
         let a = self.atom(Atom::Sqrt(e));
-        self.sqrt_arg.insert(a, Rc::clone(arg));
+        self.st.sqrt_arg.insert(a, Arc::clone(arg));
         Ok(Poly::atom(a))
     }
 
-    fn poly_of(&mut self, root: ExprId) -> Result<Rc<Poly>, ExprError> {
+    fn poly_of(&mut self, root: ExprId) -> Result<Arc<Poly>, ExprError> {
         for n in self.arena.topological(&[root]) {
-            if self.polys.contains_key(&n) {
+            if self.st.polys.contains_key(&n) {
                 continue;
             }
             let p = match self.arena.node(n).clone() {
@@ -525,32 +531,32 @@ impl<'a> Canonicalizer<'a> {
                 Node::Add(ops) => {
                     let mut acc = Poly::default();
                     for o in ops.iter() {
-                        acc = acc.add(&self.polys[o])?;
+                        acc = acc.add(&self.st.polys[o])?;
                     }
                     acc
                 }
                 Node::Mul(ops) => {
                     let mut acc = Poly::constant(Rational::ONE);
                     for o in ops.iter() {
-                        let f = Rc::clone(&self.polys[o]);
+                        let f = Arc::clone(&self.st.polys[o]);
                         acc = self.mul(&acc, &f)?;
                     }
                     acc
                 }
                 Node::Pow(b, e) => {
-                    let base = Rc::clone(&self.polys[&b]);
+                    let base = Arc::clone(&self.st.polys[&b]);
                     self.pow(&base, e)?
                 }
                 Node::Sin(a) => (*self.trig_of(a)?.0).clone(),
                 Node::Cos(a) => (*self.trig_of(a)?.1).clone(),
                 Node::Sqrt(a) => {
-                    let arg = Rc::clone(&self.polys[&a]);
+                    let arg = Arc::clone(&self.st.polys[&a]);
                     self.sqrt(&arg)?
                 }
             };
-            self.polys.insert(n, Rc::new(p));
+            self.st.polys.insert(n, Arc::new(p));
         }
-        Ok(Rc::clone(&self.polys[&root]))
+        Ok(Arc::clone(&self.st.polys[&root]))
     }
 }
 
@@ -567,11 +573,24 @@ impl Arena {
     pub fn canonical_many(&mut self, ids: &[ExprId]) -> Result<Vec<ExprId>, ExprError> {
         let mut c = Canonicalizer::new(self);
         let mut out = Vec::with_capacity(ids.len());
+        let mut result = Ok(());
         for &id in ids {
-            let p = c.poly_of(id)?;
-            out.push(c.to_expr(&p));
+            match c.poly_of(id) {
+                Ok(p) => {
+                    let e = c.to_expr(&p);
+                    // The canonical form's own polynomial is the same one (idempotence),
+                    // so canonicalizing it again is a lookup.
+                    c.st.polys.entry(e).or_insert(p);
+                    out.push(e);
+                }
+                Err(err) => {
+                    result = Err(err);
+                    break;
+                }
+            }
         }
-        Ok(out)
+        c.finish();
+        result.map(|()| out)
     }
 
     /// True if `a` and `b` have the same canonical form (for the class described in the
