@@ -1,0 +1,472 @@
+//! The run configuration: one TOML file (every key optional, defaults = the paper's sample
+//! setup) plus command-line overrides, validated before anything is solved.
+//!
+//! Times are in seconds, lengths in metres, angles in **degrees** in files and flags (radians
+//! everywhere inside the program), forces in newtons, torques in newton metres.
+//! `configs/sample.toml` lists every key with its default.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// A configuration that cannot be used, naming the field and the rule it breaks.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    /// A field's value breaks a rule.
+    #[error("{field}: {rule}")]
+    Invalid { field: String, rule: String },
+    /// The file could not be read.
+    #[error("cannot read {path}: {message}")]
+    Io { path: String, message: String },
+    /// The file is not valid TOML or does not match the schema.
+    #[error("{path}: {message}")]
+    Parse { path: String, message: String },
+}
+
+impl ConfigError {
+    pub(crate) fn invalid(field: impl Into<String>, rule: impl Into<String>) -> Self {
+        ConfigError::Invalid {
+            field: field.into(),
+            rule: rule.into(),
+        }
+    }
+}
+
+/// Arrangement of the hind leg's knee (the fore leg is always knee-backward).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum HindKnee {
+    /// `q_4 < 0`: knee in front of the hip–foot line (the spec's default).
+    Forward,
+    /// `q_4 > 0`: knee behind the hip–foot line, like the fore leg.
+    Backward,
+}
+
+/// The event times `[T0, T1, T2, T3, T4]` (s) and the time step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ScheduleConfig {
+    /// `[T0, T1, T2, T3, T4]`: start, fore-foot liftoff, takeoff, spine release, spine lock (s).
+    /// Default `[0, 0.5, 1.0, 0.4, 0.8]`.
+    pub times: [f64; 5],
+    /// Transcription time step `T_s` (s); every `T_i - T0` must be a multiple of it. Default 0.02.
+    pub time_step: f64,
+}
+
+impl Default for ScheduleConfig {
+    fn default() -> Self {
+        ScheduleConfig {
+            times: [0.0, 0.5, 1.0, 0.4, 0.8],
+            time_step: 0.02,
+        }
+    }
+}
+
+/// The initial posture: torso CoM, pitch and the two virtual-leg angles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PoseConfig {
+    /// Torso CoM `x` (m). Default 0.
+    pub x: f64,
+    /// Torso CoM height `z` (m). Default 0.25.
+    pub z: f64,
+    /// Pitch `theta`, positive nose-down (deg). Default 10.
+    pub theta_deg: f64,
+    /// Fore virtual leg (foot to hip) angle from `+x`, counter-clockwise (deg). Default 100.
+    pub alpha_f_deg: f64,
+    /// Hind virtual leg angle (deg). Default 80.
+    pub alpha_h_deg: f64,
+    /// Hind knee arrangement. Default `forward`.
+    pub hind_knee: HindKnee,
+}
+
+impl Default for PoseConfig {
+    fn default() -> Self {
+        PoseConfig {
+            x: 0.0,
+            z: 0.25,
+            theta_deg: 10.0,
+            alpha_f_deg: 100.0,
+            alpha_h_deg: 80.0,
+            hind_knee: HindKnee::Forward,
+        }
+    }
+}
+
+/// Constraint constants (the spec's table).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LimitsConfig {
+    /// Coulomb friction coefficient `mu` (-). Default 0.8.
+    pub mu: f64,
+    /// Minimum normal force of a stance foot `F_min` (N). Default 1.
+    pub f_min: f64,
+    /// Minimum height of hips, knees and the swing foot `z_min` (m). Default 0.02.
+    pub z_min: f64,
+    /// Hip angle range (rad), both hips. Default `[-2.8, 2.8]`.
+    pub hip_range: [f64; 2],
+    /// Knee angle range in magnitude (rad); the sign follows the arrangement. Default `[0.1, 2.8]`.
+    pub knee_range: [f64; 2],
+    /// Joint torque bound `tau_max` (N m). Default 184 (= 0.8 x 230).
+    pub tau_max: f64,
+    /// Joint speed bound `qdot_max` (rad/s). Default 21.
+    pub qdot_max: f64,
+    /// Lower bound of the takeoff CoM velocities `v_cx`, `v_cz` (m/s). Default 0.01.
+    pub v_min: f64,
+}
+
+impl Default for LimitsConfig {
+    fn default() -> Self {
+        LimitsConfig {
+            mu: 0.8,
+            f_min: 1.0,
+            z_min: 0.02,
+            hip_range: [-2.8, 2.8],
+            knee_range: [0.1, 2.8],
+            tau_max: 184.0,
+            qdot_max: 21.0,
+            v_min: 0.01,
+        }
+    }
+}
+
+/// Whether the spine spring is a decision (co-optimized) or given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SpringMode {
+    /// `k_s`, `l_rest` are decision variables within the bounds below.
+    Free,
+    /// `k_s`, `l_rest` fixed to the given values.
+    Fixed,
+}
+
+/// The spine spring (models with a spine only; ignored otherwise).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SpringConfig {
+    /// `free` (co-optimized) or `fixed`. Default `free`.
+    pub mode: SpringMode,
+    /// Stiffness (N/m): the initial guess when free, the value when fixed. Default 153.
+    pub k_s: f64,
+    /// Rest length (m): the initial guess when free, the value when fixed. Default 0.7499.
+    pub l_rest: f64,
+    /// Bounds of a free stiffness (N/m). Default `[1, 300]`.
+    pub k_s_bounds: [f64; 2],
+    /// Bounds of a free rest length (m); `None` for the lower bound means the model's final
+    /// lock value (`l_s_max`). Default `[l_s_max, 1.0]`.
+    pub l_rest_min: Option<f64>,
+    /// Upper bound of a free rest length (m). Default 1.0.
+    pub l_rest_max: f64,
+    /// Upper bound of the preload force `k_s (l_rest - l_s_min)` (N). Default 150.
+    pub preload_max: f64,
+}
+
+impl Default for SpringConfig {
+    fn default() -> Self {
+        SpringConfig {
+            mode: SpringMode::Free,
+            k_s: 153.0,
+            l_rest: 0.7499,
+            k_s_bounds: [1.0, 300.0],
+            l_rest_min: None,
+            l_rest_max: 1.0,
+            preload_max: 150.0,
+        }
+    }
+}
+
+/// How the initial guesses are made.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GuessConfig {
+    /// Number of starts: the first is the static guess, the others random forward-moving
+    /// guesses. Default 1.
+    pub starts: usize,
+    /// Seed of the random guesses. Default 0.
+    pub seed: u64,
+    /// A previous run's output directory (its `solution.json`) to warm-start from. Default none.
+    pub warm_start: Option<PathBuf>,
+}
+
+impl Default for GuessConfig {
+    fn default() -> Self {
+        GuessConfig {
+            starts: 1,
+            seed: 0,
+            warm_start: None,
+        }
+    }
+}
+
+/// The solver settings a run exposes (the rest keep the solver's defaults).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverConfig {
+    /// Convergence tolerance on the scaled optimality error. Default 1e-8.
+    pub tol: f64,
+    /// Iteration limit. Default 3000.
+    pub max_iter: usize,
+    /// Wall-time limit per solve (s). Default 60.
+    pub max_wall_time: f64,
+    /// 0 = silent, 5 = per-iteration log on stderr. Default 0.
+    pub print_level: u8,
+}
+
+impl Default for SolverConfig {
+    fn default() -> Self {
+        SolverConfig {
+            tol: 1e-8,
+            max_iter: 3000,
+            max_wall_time: 60.0,
+            print_level: 0,
+        }
+    }
+}
+
+/// A whole run configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunConfig {
+    /// Name of a generated model (`spinejump model list`). Default `rigid`.
+    pub model: String,
+    pub schedule: ScheduleConfig,
+    pub pose: PoseConfig,
+    pub limits: LimitsConfig,
+    pub spring: SpringConfig,
+    /// Model parameter overrides, `name = value` in SI units (names from `spinejump model list`).
+    pub params: BTreeMap<String, f64>,
+    pub guess: GuessConfig,
+    pub solver: SolverConfig,
+    /// Output directory. Default `out/jump`.
+    pub out: PathBuf,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        RunConfig {
+            model: "rigid".into(),
+            schedule: ScheduleConfig::default(),
+            pose: PoseConfig::default(),
+            limits: LimitsConfig::default(),
+            spring: SpringConfig::default(),
+            params: BTreeMap::new(),
+            guess: GuessConfig::default(),
+            solver: SolverConfig::default(),
+            out: PathBuf::from("out/jump"),
+        }
+    }
+}
+
+impl RunConfig {
+    /// Parse a configuration from TOML text; `origin` names the source in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<RunConfig, ConfigError> {
+        toml::from_str(text).map_err(|e| ConfigError::Parse {
+            path: origin.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })
+    }
+
+    /// Read a configuration file.
+    pub fn from_file(path: &Path) -> Result<RunConfig, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        RunConfig::from_toml(&text, &path.display().to_string())
+    }
+
+    /// The configuration as TOML (written beside a run's outputs).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Check the model-independent rules (the model-dependent ones are checked when the
+    /// problem is built): finite numbers, non-negative bounds, ordered ranges.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let finite = |field: &str, v: f64| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(ConfigError::invalid(
+                    field,
+                    format!("must be a finite number, got {v}"),
+                ))
+            }
+        };
+        let non_negative = |field: &str, v: f64| {
+            finite(field, v)?;
+            if v >= 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError::invalid(
+                    field,
+                    format!("must be >= 0, got {v}"),
+                ))
+            }
+        };
+        let positive = |field: &str, v: f64| {
+            finite(field, v)?;
+            if v > 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError::invalid(field, format!("must be > 0, got {v}")))
+            }
+        };
+        let range = |field: &str, r: [f64; 2]| {
+            finite(field, r[0])?;
+            finite(field, r[1])?;
+            if r[0] <= r[1] {
+                Ok(())
+            } else {
+                Err(ConfigError::invalid(
+                    field,
+                    format!("lower {} exceeds upper {}", r[0], r[1]),
+                ))
+            }
+        };
+        if self.model.trim().is_empty() {
+            return Err(ConfigError::invalid("model", "must name a generated model"));
+        }
+        for (i, t) in self.schedule.times.iter().enumerate() {
+            finite(&format!("schedule.times[{i}]"), *t)?;
+        }
+        positive("schedule.time_step", self.schedule.time_step)?;
+        let p = &self.pose;
+        finite("pose.x", p.x)?;
+        positive("pose.z", p.z)?;
+        finite("pose.theta_deg", p.theta_deg)?;
+        for (field, a) in [
+            ("pose.alpha_f_deg", p.alpha_f_deg),
+            ("pose.alpha_h_deg", p.alpha_h_deg),
+        ] {
+            finite(field, a)?;
+            if !(a > 0.0 && a < 180.0) {
+                return Err(ConfigError::invalid(
+                    field,
+                    format!(
+                        "a virtual leg must point up from the ground: 0 < alpha < 180 deg, got {a}"
+                    ),
+                ));
+            }
+        }
+        let l = &self.limits;
+        non_negative("limits.mu", l.mu)?;
+        non_negative("limits.f_min", l.f_min)?;
+        non_negative("limits.z_min", l.z_min)?;
+        range("limits.hip_range", l.hip_range)?;
+        range("limits.knee_range", l.knee_range)?;
+        if l.knee_range[0] < 0.0 {
+            return Err(ConfigError::invalid(
+                "limits.knee_range",
+                "is a range of magnitudes (the sign follows the arrangement): both ends must be >= 0",
+            ));
+        }
+        positive("limits.tau_max", l.tau_max)?;
+        positive("limits.qdot_max", l.qdot_max)?;
+        non_negative("limits.v_min", l.v_min)?;
+        let s = &self.spring;
+        positive("spring.k_s", s.k_s)?;
+        positive("spring.l_rest", s.l_rest)?;
+        range("spring.k_s_bounds", s.k_s_bounds)?;
+        non_negative("spring.k_s_bounds", s.k_s_bounds[0])?;
+        if let Some(v) = s.l_rest_min {
+            positive("spring.l_rest_min", v)?;
+        }
+        positive("spring.l_rest_max", s.l_rest_max)?;
+        non_negative("spring.preload_max", s.preload_max)?;
+        for (name, v) in &self.params {
+            finite(&format!("params.{name}"), *v)?;
+        }
+        if self.guess.starts == 0 {
+            return Err(ConfigError::invalid("guess.starts", "must be at least 1"));
+        }
+        positive("solver.tol", self.solver.tol)?;
+        positive("solver.max_wall_time", self.solver.max_wall_time)?;
+        if self.solver.max_iter == 0 {
+            return Err(ConfigError::invalid(
+                "solver.max_iter",
+                "must be at least 1",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Parse a comma-separated list of exactly `N` numbers (for flags like `--schedule`).
+pub fn parse_list<const N: usize>(field: &str, text: &str) -> Result<[f64; N], ConfigError> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != N {
+        return Err(ConfigError::invalid(
+            field,
+            format!(
+                "expects {N} comma-separated numbers, got {} in {text:?}",
+                parts.len()
+            ),
+        ));
+    }
+    let mut out = [0.0; N];
+    for (o, p) in out.iter_mut().zip(&parts) {
+        *o = p.parse::<f64>().map_err(|_| {
+            ConfigError::invalid(field, format!("{p:?} is not a number (in {text:?})"))
+        })?;
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_sample_setup_and_valid() {
+        let c = RunConfig::default();
+        c.validate().unwrap();
+        assert_eq!(c.schedule.times, [0.0, 0.5, 1.0, 0.4, 0.8]);
+        assert_eq!(c.pose.alpha_f_deg, 100.0);
+        assert_eq!(c.limits.tau_max, 184.0);
+    }
+
+    #[test]
+    fn empty_file_gives_defaults_and_round_trips() {
+        let c = RunConfig::from_toml("", "x").unwrap();
+        assert_eq!(c, RunConfig::default());
+        let back = RunConfig::from_toml(&c.to_toml(), "y").unwrap();
+        assert_eq!(back, c);
+    }
+
+    #[test]
+    fn unknown_key_and_wrong_type_are_named() {
+        let e = RunConfig::from_toml("[limits]\nmuu = 0.3\n", "f.toml").unwrap_err();
+        assert!(e.to_string().contains("muu"), "{e}");
+        let e = RunConfig::from_toml("[limits]\nmu = \"a\"\n", "f.toml").unwrap_err();
+        assert!(e.to_string().contains("f.toml"), "{e}");
+    }
+
+    #[test]
+    fn negative_bound_is_rejected_with_its_field() {
+        let mut c = RunConfig::default();
+        c.limits.tau_max = -1.0;
+        let e = c.validate().unwrap_err();
+        assert!(e.to_string().starts_with("limits.tau_max"), "{e}");
+        let mut c = RunConfig::default();
+        c.limits.mu = -0.1;
+        assert!(c
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .starts_with("limits.mu"));
+    }
+
+    #[test]
+    fn list_parsing() {
+        assert_eq!(parse_list::<2>("f", "1, 2.5").unwrap(), [1.0, 2.5]);
+        assert!(parse_list::<2>("f", "1")
+            .unwrap_err()
+            .to_string()
+            .contains("expects 2"));
+        assert!(parse_list::<2>("f", "1,x")
+            .unwrap_err()
+            .to_string()
+            .contains("\"x\""));
+    }
+}

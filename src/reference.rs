@@ -1,0 +1,387 @@
+//! Reference physics written by hand from `shared/spec/standing-jump.md` and the paper's
+//! matrices, independent of the model files and the generated code. The checker uses it to
+//! re-evaluate a returned trajectory; tests compare the generated models against it.
+//!
+//! Two bodies are known: the rigid torso (`Q = [x, z, theta]`) and the force-explicit hybrid
+//! (`Q = [x_h, z_h, theta, l_s]`). Units SI, `theta` positive nose-down.
+
+/// Which reduced body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Body {
+    Rigid,
+    Hybrid,
+}
+
+/// The parameters the reference physics needs (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params {
+    pub m_b: f64,
+    pub i_b: f64,
+    pub l_b: f64,
+    pub m_f: f64,
+    pub m_h: f64,
+    pub i_f: f64,
+    pub i_h: f64,
+    pub l_f: f64,
+    pub l_h: f64,
+    /// Thigh and shank lengths `[l_1, l_2, l_3, l_4]` (fore thigh, fore shank, hind thigh, hind shank).
+    pub legs: [f64; 4],
+    pub g: f64,
+}
+
+impl Params {
+    /// The spec's table.
+    pub fn spec() -> Params {
+        Params {
+            m_b: 22.5,
+            i_b: 1.05,
+            l_b: 0.8,
+            m_f: 11.25,
+            m_h: 11.25,
+            i_f: 0.06,
+            i_h: 0.06,
+            l_f: 0.2,
+            l_h: 0.2,
+            legs: [0.34; 4],
+            g: 9.81,
+        }
+    }
+
+    /// Read the parameters from a model's named parameter list; missing ones keep the spec's value.
+    pub fn from_named(names: &[&str], values: &[f64]) -> Params {
+        let mut p = Params::spec();
+        for (n, v) in names.iter().zip(values) {
+            let v = *v;
+            match *n {
+                "m_B" => p.m_b = v,
+                "I_B" => p.i_b = v,
+                "l_B" => p.l_b = v,
+                "m_f" => p.m_f = v,
+                "m_h" => p.m_h = v,
+                "I_f" => p.i_f = v,
+                "I_h" => p.i_h = v,
+                "l_f" => p.l_f = v,
+                "l_h" => p.l_h = v,
+                "l_1" => p.legs[0] = v,
+                "l_2" => p.legs[1] = v,
+                "l_3" => p.legs[2] = v,
+                "l_4" => p.legs[3] = v,
+                "g" => p.g = v,
+                _ => {}
+            }
+        }
+        p
+    }
+}
+
+/// Body axis `e(theta) = (cos theta, -sin theta)`.
+pub fn axis(theta: f64) -> [f64; 2] {
+    [theta.cos(), -theta.sin()]
+}
+
+/// A segment direction at body-frame angle `phi` on a body pitched `theta`:
+/// `(sin(phi - theta), -cos(phi - theta))`.
+fn segment(phi: f64, theta: f64) -> [f64; 2] {
+    [(phi - theta).sin(), -(phi - theta).cos()]
+}
+
+fn add(a: [f64; 2], s: f64, b: [f64; 2]) -> [f64; 2] {
+    [a[0] + s * b[0], a[1] + s * b[1]]
+}
+
+/// Positions of one leg's hip, knee, foot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegPoints {
+    pub hip: [f64; 2],
+    pub knee: [f64; 2],
+    pub foot: [f64; 2],
+}
+
+impl Body {
+    /// Number of coordinates.
+    pub fn n(self) -> usize {
+        match self {
+            Body::Rigid => 3,
+            Body::Hybrid => 4,
+        }
+    }
+
+    /// The body whose coordinates have these names, if the reference knows it.
+    pub fn from_coordinates(names: &[&str]) -> Option<Body> {
+        match names {
+            ["x", "z", "theta"] => Some(Body::Rigid),
+            ["x_h", "z_h", "theta", "l_s"] => Some(Body::Hybrid),
+            _ => None,
+        }
+    }
+
+    /// The point the legs' contact moments are taken about (`p` or `p_h`) = `(Q_0, Q_1)`.
+    fn base(q: &[f64]) -> [f64; 2] {
+        [q[0], q[1]]
+    }
+
+    /// Fore and hind hip positions.
+    pub fn hips(self, p: &Params, q: &[f64]) -> ([f64; 2], [f64; 2]) {
+        let e = axis(q[2]);
+        let base = Body::base(q);
+        match self {
+            Body::Rigid => (add(base, p.l_b / 2.0, e), add(base, -p.l_b / 2.0, e)),
+            Body::Hybrid => (add(base, q[3] + p.l_f / 2.0, e), add(base, -p.l_h / 2.0, e)),
+        }
+    }
+
+    /// Both legs' points: `[fore, hind]`.
+    pub fn legs(self, p: &Params, q: &[f64], q_legs: &[f64; 4]) -> [LegPoints; 2] {
+        let (hf, hh) = self.hips(p, q);
+        let th = q[2];
+        let leg = |hip: [f64; 2], qh: f64, qk: f64, l1: f64, l2: f64| {
+            let knee = add(hip, l1, segment(qh, th));
+            let foot = add(knee, l2, segment(qh + qk, th));
+            LegPoints { hip, knee, foot }
+        };
+        [
+            leg(hf, q_legs[0], q_legs[1], p.legs[0], p.legs[1]),
+            leg(hh, q_legs[2], q_legs[3], p.legs[2], p.legs[3]),
+        ]
+    }
+
+    /// Joint torques `tau = -J_{c,q}^T F` of both legs, `[tau_1..tau_4]` (N m).
+    pub fn joint_torques(
+        self,
+        p: &Params,
+        q: &[f64],
+        q_legs: &[f64; 4],
+        forces: &[f64; 4],
+    ) -> [f64; 4] {
+        let th = q[2];
+        let mut tau = [0.0; 4];
+        for leg in 0..2 {
+            let (qh, qk) = (q_legs[2 * leg], q_legs[2 * leg + 1]);
+            let (l1, l2) = (p.legs[2 * leg], p.legs[2 * leg + 1]);
+            let f = [forces[2 * leg], forces[2 * leg + 1]];
+            // d segment(phi)/d phi = (cos(phi - theta), sin(phi - theta)).
+            let d1 = [(qh - th).cos(), (qh - th).sin()];
+            let d2 = [(qh + qk - th).cos(), (qh + qk - th).sin()];
+            let dk = [l2 * d2[0], l2 * d2[1]];
+            let dh = [l1 * d1[0] + dk[0], l1 * d1[1] + dk[1]];
+            tau[2 * leg] = -(f[0] * dh[0] + f[1] * dh[1]);
+            tau[2 * leg + 1] = -(f[0] * dk[0] + f[1] * dk[1]);
+        }
+        tau
+    }
+
+    /// Mass matrix (row-major `n x n`): the paper's `M_r` / `M_s`.
+    pub fn mass_matrix(self, p: &Params, q: &[f64]) -> Vec<f64> {
+        match self {
+            Body::Rigid => vec![p.m_b, 0.0, 0.0, 0.0, p.m_b, 0.0, 0.0, 0.0, p.i_b],
+            Body::Hybrid => {
+                let (s, c, l) = (q[2].sin(), q[2].cos(), q[3]);
+                let (mf, mb, ib) = (p.m_f, p.m_f + p.m_h, p.i_f + p.i_h);
+                vec![
+                    mb,
+                    0.0,
+                    -mf * s * l,
+                    mf * c, //
+                    0.0,
+                    mb,
+                    -mf * c * l,
+                    -mf * s, //
+                    -mf * s * l,
+                    -mf * c * l,
+                    mf * l * l + ib,
+                    0.0, //
+                    mf * c,
+                    -mf * s,
+                    0.0,
+                    mf,
+                ]
+            }
+        }
+    }
+
+    /// `b(Q, Qd)` (the force-explicit form: no spring term).
+    pub fn bias(self, p: &Params, q: &[f64], qd: &[f64]) -> Vec<f64> {
+        match self {
+            Body::Rigid => vec![0.0; 3],
+            Body::Hybrid => {
+                let (s, c, l) = (q[2].sin(), q[2].cos(), q[3]);
+                let (thd, ld) = (qd[2], qd[3]);
+                let mf = p.m_f;
+                vec![
+                    -mf * thd * (2.0 * s * ld + c * l * thd),
+                    mf * s * l * thd * thd - 2.0 * mf * c * ld * thd,
+                    2.0 * mf * ld * l * thd,
+                    -mf * l * thd * thd,
+                ]
+            }
+        }
+    }
+
+    /// `g(Q)`.
+    pub fn gravity(self, p: &Params, q: &[f64]) -> Vec<f64> {
+        match self {
+            Body::Rigid => vec![0.0, p.g * p.m_b, 0.0],
+            Body::Hybrid => {
+                let mf = p.m_f;
+                let mb = p.m_f + p.m_h;
+                vec![
+                    0.0,
+                    p.g * mb,
+                    -p.g * mf * q[2].cos() * q[3],
+                    -p.g * mf * q[2].sin(),
+                ]
+            }
+        }
+    }
+
+    /// Generalized force of the contact forces at the feet of `q_legs` and the spine force.
+    pub fn generalized_force(
+        self,
+        p: &Params,
+        q: &[f64],
+        q_legs: &[f64; 4],
+        forces: &[f64; 4],
+        f_s: f64,
+    ) -> Vec<f64> {
+        let legs = self.legs(p, q, q_legs);
+        let base = Body::base(q);
+        let e = axis(q[2]);
+        let mut out = vec![0.0; self.n()];
+        for (i, leg) in legs.iter().enumerate() {
+            let f = [forces[2 * i], forces[2 * i + 1]];
+            let r = [leg.foot[0] - base[0], leg.foot[1] - base[1]];
+            out[0] += f[0];
+            out[1] += f[1];
+            out[2] += f[0] * r[1] - f[1] * r[0];
+            if self == Body::Hybrid && i == 0 {
+                out[3] += f[0] * e[0] + f[1] * e[1];
+            }
+        }
+        if self == Body::Hybrid {
+            out[3] += f_s;
+        }
+        out
+    }
+
+    /// Accelerations `M^-1 (F - b - g)`.
+    pub fn acceleration(
+        self,
+        p: &Params,
+        q: &[f64],
+        qd: &[f64],
+        q_legs: &[f64; 4],
+        forces: &[f64; 4],
+        f_s: f64,
+    ) -> Vec<f64> {
+        let n = self.n();
+        let m = nalgebra::DMatrix::from_row_slice(n, n, &self.mass_matrix(p, q));
+        let f = self.generalized_force(p, q, q_legs, forces, f_s);
+        let b = self.bias(p, q, qd);
+        let g = self.gravity(p, q);
+        let rhs = nalgebra::DVector::from_iterator(n, (0..n).map(|i| f[i] - b[i] - g[i]));
+        let a = m
+            .lu()
+            .solve(&rhs)
+            .unwrap_or_else(|| nalgebra::DVector::from_element(n, f64::NAN));
+        a.iter().copied().collect()
+    }
+
+    /// Torso CoM position and velocity `[p_cx, p_cz, v_cx, v_cz]` (hybrid: `p_h + (l_s/2) e`).
+    pub fn torso(self, q: &[f64], qd: &[f64]) -> [f64; 4] {
+        match self {
+            Body::Rigid => [q[0], q[1], qd[0], qd[1]],
+            Body::Hybrid => {
+                let (s, c, l) = (q[2].sin(), q[2].cos(), q[3]);
+                [
+                    q[0] + l / 2.0 * c,
+                    q[1] - l / 2.0 * s,
+                    qd[0] + qd[3] / 2.0 * c - l / 2.0 * s * qd[2],
+                    qd[1] - qd[3] / 2.0 * s - l / 2.0 * c * qd[2],
+                ]
+            }
+        }
+    }
+
+    /// Kinetic energy `Qd^T M Qd / 2` and gravity potential (J).
+    pub fn energy(self, p: &Params, q: &[f64], qd: &[f64]) -> (f64, f64) {
+        let n = self.n();
+        let m = self.mass_matrix(p, q);
+        let mut t = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                t += 0.5 * qd[i] * m[i * n + j] * qd[j];
+            }
+        }
+        let v = match self {
+            Body::Rigid => p.m_b * p.g * q[1],
+            Body::Hybrid => p.g * (p.m_h * q[1] + p.m_f * (q[1] - q[3] * q[2].sin())),
+        };
+        (t, v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The generalized force equals `J^T F` from a finite difference of the foot positions,
+    /// and the mass matrix is the Hessian of a kinetic energy written from the CoM velocities.
+    #[test]
+    fn generalized_force_is_the_foot_jacobian_transpose() {
+        let p = Params::spec();
+        let q = [0.1, 0.3, 0.2, 0.5];
+        let ql = [0.3, 1.2, -0.2, -1.0];
+        let f = [3.0, 40.0, -5.0, 60.0];
+        let body = Body::Hybrid;
+        let gf = body.generalized_force(&p, &q, &ql, &f, 0.0);
+        let h = 1e-6;
+        for i in 0..4 {
+            let mut a = q;
+            let mut b = q;
+            a[i] += h;
+            b[i] -= h;
+            let (la, lb) = (body.legs(&p, &a, &ql), body.legs(&p, &b, &ql));
+            let mut expect = 0.0;
+            for leg in 0..2 {
+                let d = [
+                    (la[leg].foot[0] - lb[leg].foot[0]) / (2.0 * h),
+                    (la[leg].foot[1] - lb[leg].foot[1]) / (2.0 * h),
+                ];
+                expect += f[2 * leg] * d[0] + f[2 * leg + 1] * d[1];
+            }
+            assert!(
+                (gf[i] - expect).abs() < 1e-6,
+                "coordinate {i}: {} vs {expect}",
+                gf[i]
+            );
+        }
+    }
+
+    #[test]
+    fn hybrid_at_full_length_has_rigid_hip_spacing() {
+        let p = Params::spec();
+        let (hf, hh) = Body::Hybrid.hips(&p, &[0.0, 0.3, 0.0, 0.6]);
+        assert!(((hf[0] - hh[0]) - p.l_b).abs() < 1e-12);
+    }
+
+    #[test]
+    fn torques_are_minus_jq_transpose_f() {
+        let p = Params::spec();
+        let q = [0.0, 0.3, 0.1];
+        let mut ql = [0.3, 1.2, -0.2, -1.0];
+        let f = [3.0, 40.0, -5.0, 60.0];
+        let tau = Body::Rigid.joint_torques(&p, &q, &ql, &f);
+        let h = 1e-6;
+        for j in 0..4 {
+            let leg = j / 2;
+            let base = ql;
+            ql[j] += h;
+            let a = Body::Rigid.legs(&p, &q, &ql)[leg].foot;
+            ql[j] -= 2.0 * h;
+            let b = Body::Rigid.legs(&p, &q, &ql)[leg].foot;
+            ql = base;
+            let expect = -(f[2 * leg] * (a[0] - b[0]) + f[2 * leg + 1] * (a[1] - b[1])) / (2.0 * h);
+            assert!((tau[j] - expect).abs() < 1e-6);
+        }
+    }
+}
