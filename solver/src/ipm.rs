@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use crate::filter::Filter;
 use crate::kkt::{InertiaCorrection, Kkt};
+use crate::lbfgs::LimitedMemory;
 use crate::log::{print_header, print_line};
 use crate::nlp::{InternalNlp, ScaledProblem};
 use crate::restoration::RestorationNlp;
@@ -562,7 +563,7 @@ fn run(
         }
 
         // ---------------------------------------------------------------- Newton step
-        if s.hessian_approximation == HessianApproximation::Exact || in_resto {
+        {
             if let Err(e) = nlp.hessian_values(&it.w, 1.0, &it.y, &mut hess) {
                 return fail(it, mu, Status::EvaluationError, format!("Hessian: {e}"));
             }
@@ -935,7 +936,7 @@ fn run(
         for r in 0..m {
             it.y[r] += alpha_pr * step_y[r];
         }
-        it.w = new_w;
+        let old_w = std::mem::replace(&mut it.w, new_w);
         for i in 0..n {
             if lo[i].is_finite() {
                 let sl = it.w[i] - lo[i];
@@ -951,6 +952,17 @@ fn run(
                     .min(s.kappa_sigma * mu / su)
                     .max(mu / (s.kappa_sigma * su));
             }
+        }
+        if !in_resto {
+            // Quasi-Newton pair: step and change of the Lagrangian gradient at the new y.
+            let step: Vec<f64> = (0..n).map(|i| it.w[i] - old_w[i]).collect();
+            let mut jty_new = vec![0.0; n];
+            jac_t_times(&jac_structure, &tev.jac, &it.y, &mut jty_new);
+            jac_t_times(&jac_structure, &ev.jac, &it.y, &mut jty);
+            let change: Vec<f64> = (0..n)
+                .map(|i| tev.grad[i] + jty_new[i] - ev.grad[i] - jty[i])
+                .collect();
+            nlp.quasi_newton_update(&step, &change);
         }
         ev = tev;
         ctx.iter += 1;
@@ -1140,12 +1152,6 @@ pub(crate) fn solve(
             "the problem has no Hessian: use HessianApproximation::LimitedMemory".into(),
         );
     }
-    if !exact {
-        return invalid(
-            x0,
-            "the limited-memory Hessian is not available in this build".into(),
-        );
-    }
     let sp = match ScaledProblem::new(problem, settings, &x0, exact) {
         Ok(Ok(sp)) => sp,
         Ok(Err(msg)) => return invalid(x0, msg),
@@ -1257,8 +1263,16 @@ pub(crate) fn solve(
         printed_lines: 0,
         factor_time: Default::default(),
     };
+    let limited;
+    let nlp: &dyn InternalNlp = match settings.hessian_approximation {
+        HessianApproximation::Exact => &sp,
+        HessianApproximation::LimitedMemory { history } => {
+            limited = LimitedMemory::new(&sp, sp.n_free, history);
+            &limited
+        }
+    };
     let result = run(
-        &sp,
+        nlp,
         &mut ctx,
         Iterate { w, y, zl, zu },
         settings.mu_init,

@@ -19,6 +19,7 @@ mod ipm;
 #[cfg(feature = "ipopt")]
 pub mod ipopt;
 mod kkt;
+mod lbfgs;
 pub mod linear;
 mod log;
 mod nlp;

@@ -33,6 +33,9 @@ pub(crate) trait InternalNlp {
     fn hessian_values(&self, w: &[f64], sigma: f64, y: &[f64], v: &mut [f64]) -> EvalResult;
     /// Informs problems whose definition follows the barrier parameter (restoration).
     fn set_barrier(&self, _mu: f64) {}
+    /// Records an accepted step `s` and the change `y` of the Lagrangian gradient
+    /// (for quasi-Newton Hessians; a no-op otherwise).
+    fn quasi_newton_update(&self, _s: &[f64], _y: &[f64]) {}
 }
 
 fn finite(values: &[f64], what: &str) -> EvalResult {
