@@ -242,6 +242,31 @@ impl Arena {
         order
     }
 
+    /// Like [`Arena::topological`], but nodes for which `done` holds are neither returned
+    /// nor looked through (for memoized passes that only visit new nodes).
+    pub(crate) fn topological_pending(
+        &self,
+        roots: &[ExprId],
+        done: impl Fn(ExprId) -> bool,
+    ) -> Vec<ExprId> {
+        let mut seen: HashSet<ExprId> = HashSet::new();
+        let mut stack: Vec<ExprId> = roots.iter().copied().filter(|&r| !done(r)).collect();
+        while let Some(id) = stack.pop() {
+            if seen.insert(id) {
+                stack.extend(
+                    self.node(id)
+                        .children()
+                        .iter()
+                        .copied()
+                        .filter(|&c| !done(c)),
+                );
+            }
+        }
+        let mut order: Vec<ExprId> = seen.into_iter().collect();
+        order.sort_unstable();
+        order
+    }
+
     /// The symbols `roots` depend on, sorted by id.
     pub fn free_symbols(&self, roots: &[ExprId]) -> Vec<SymbolId> {
         let mut syms: Vec<SymbolId> = self

@@ -222,8 +222,7 @@ impl<'a> Canonicalizer<'a> {
     /// Insert `c * m` into `out`, applying `sin^2 = 1 - cos^2` and `sqrt(P)^2 = P`.
     fn add_reduced(&self, out: &mut Poly, m: Mono, c: Rational) -> Result<(), ExprError> {
         let reducible = m.iter().position(|&(a, e)| {
-            (e >= 2 && self.st.cos_of_sin.contains_key(&a))
-                || (e >= 2 && self.st.sqrt_arg.contains_key(&a))
+            e >= 2 && (self.st.cos_of_sin.contains_key(&a) || self.st.sqrt_arg.contains_key(&a))
         });
         let Some(k) = reducible else {
             return out.add_term(m, c);
@@ -303,7 +302,7 @@ impl<'a> Canonicalizer<'a> {
             // p = k * p' with p' normalized (leading coefficient 1): p^n = k^n * (p'^-1)^|n|.
             let k = self.leading_coefficient(p);
             let normalized = p.scale(k.checked_recip()?)?;
-            let e = self.to_expr(&normalized);
+            let e = self.expr_of(&normalized);
             let r = self.atom(Atom::Recip(e));
             let m = vec![(r, n.checked_neg().ok_or(ExprError::ExponentOverflow)?)];
             let mut out = Poly::default();
@@ -405,7 +404,7 @@ impl<'a> Canonicalizer<'a> {
         }
     }
 
-    fn to_expr(&mut self, p: &Poly) -> ExprId {
+    fn expr_of(&mut self, p: &Poly) -> ExprId {
         let mut terms = Vec::with_capacity(p.terms.len());
         for (m, c) in &p.terms {
             let mut factors = Vec::with_capacity(m.len() + 1);
@@ -465,7 +464,7 @@ impl<'a> Canonicalizer<'a> {
         } else {
             rest.clone()
         };
-        let e = self.to_expr(&u);
+        let e = self.expr_of(&u);
         let s = self.atom(Atom::Sin(Angle::Opaque(e)));
         let c = self.atom(Atom::Cos(Angle::Opaque(e)));
         let sin = Poly::atom(s).scale(if negative {
@@ -514,17 +513,18 @@ impl<'a> Canonicalizer<'a> {
                 return Ok(Poly::constant(r));
             }
         }
-        let e = self.to_expr(arg);
+        let e = self.expr_of(arg);
         let a = self.atom(Atom::Sqrt(e));
         self.st.sqrt_arg.insert(a, Arc::clone(arg));
         Ok(Poly::atom(a))
     }
 
     fn poly_of(&mut self, root: ExprId) -> Result<Arc<Poly>, ExprError> {
-        for n in self.arena.topological(&[root]) {
-            if self.st.polys.contains_key(&n) {
-                continue;
-            }
+        let polys = &self.st.polys;
+        let pending = self
+            .arena
+            .topological_pending(&[root], |n| polys.contains_key(&n));
+        for n in pending {
             let p = match self.arena.node(n).clone() {
                 Node::Const(c) => Poly::constant(c),
                 Node::Symbol(s) => Poly::atom(self.atom(Atom::Symbol(s))),
@@ -577,7 +577,7 @@ impl Arena {
         for &id in ids {
             match c.poly_of(id) {
                 Ok(p) => {
-                    let e = c.to_expr(&p);
+                    let e = c.expr_of(&p);
                     // The canonical form's own polynomial is the same one (idempotence),
                     // so canonicalizing it again is a lookup.
                     c.st.polys.entry(e).or_insert(p);

@@ -9,10 +9,9 @@ impl Arena {
         if let Some(&d) = self.diff_memo.get(&(id, s)) {
             return d;
         }
-        for n in self.topological(&[id]) {
-            if self.diff_memo.contains_key(&(n, s)) {
-                continue;
-            }
+        let memo = &self.diff_memo;
+        let pending = self.topological_pending(&[id], |n| memo.contains_key(&(n, s)));
+        for n in pending {
             let d = self.diff_node(n, s);
             self.diff_memo.insert((n, s), d);
         }
