@@ -24,7 +24,7 @@ pub enum ConfigError {
 }
 
 impl ConfigError {
-    pub(crate) fn invalid(field: impl Into<String>, rule: impl Into<String>) -> Self {
+    pub fn invalid(field: impl Into<String>, rule: impl Into<String>) -> Self {
         ConfigError::Invalid {
             field: field.into(),
             rule: rule.into(),
@@ -468,5 +468,28 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("\"x\""));
+    }
+}
+
+#[cfg(test)]
+mod sample_file {
+    use super::*;
+
+    /// `configs/sample.toml` documents every key with exactly the built-in defaults.
+    #[test]
+    fn sample_file_is_the_defaults() {
+        let text = include_str!("../configs/sample.toml");
+        assert_eq!(
+            RunConfig::from_toml(text, "configs/sample.toml").unwrap(),
+            RunConfig::default()
+        );
+        let keys = toml::to_string(&RunConfig::default()).unwrap();
+        for line in keys.lines().filter(|l| l.contains(" = ")) {
+            let key = line.split(" = ").next().unwrap();
+            assert!(
+                text.contains(&format!("{key} = ")),
+                "configs/sample.toml does not document `{key}`"
+            );
+        }
     }
 }

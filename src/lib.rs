@@ -12,6 +12,7 @@
 //! - [`energy`]: reported energy figures and the energy audit; [`output`]: files and tables.
 
 pub mod assembly;
+pub mod bench;
 pub mod checker;
 pub mod config;
 pub mod energy;
@@ -19,8 +20,10 @@ pub mod error;
 pub mod guess;
 pub mod models;
 pub mod output;
+pub mod paper;
 pub mod posture;
 pub mod reference;
+pub mod run;
 pub mod schedule;
 pub mod solve;
 pub mod trajectory;

@@ -3,7 +3,9 @@
 
 mod model_cli;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
+use spinejump::config::{parse_list, ConfigError, HindKnee, RunConfig, SpringMode};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Command-line interface of `spinejump`.
@@ -22,21 +24,207 @@ enum Commands {
         #[command(subcommand)]
         cmd: model_cli::ModelCommand,
     },
-    /// Optimize one standing long jump (not implemented yet).
-    Jump,
-    /// Reproduce the paper's table (not implemented yet).
-    Paper,
-    /// Time the sample setup (not implemented yet).
-    Bench,
+    /// Optimize one standing long jump and write summary.json, trajectory.csv, solution.json.
+    Jump(JumpArgs),
+    /// The paper's sample setup: rigid, hybrid (co-optimized spring) and hybrid with the
+    /// paper's spring, beside the paper's numbers; outputs under out/paper/.
+    Paper(PaperArgs),
+    /// Time the sample setup from the static guess (rigid and hybrid).
+    Bench(BenchArgs),
+}
+
+/// Run options shared by `jump`, `paper` and `bench`; each overrides the configuration file.
+#[derive(Debug, Args, Clone, Default)]
+struct RunArgs {
+    /// Run configuration (TOML; every key optional, see configs/sample.toml).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Event times T0,T1,T2,T3,T4 in seconds (start, fore liftoff, takeoff, spine release, lock).
+    #[arg(long, value_name = "T0,T1,T2,T3,T4")]
+    schedule: Option<String>,
+    /// Transcription time step T_s (s).
+    #[arg(long, value_name = "SECONDS")]
+    time_step: Option<f64>,
+    /// Initial posture: torso CoM x, z (m), pitch, fore and hind virtual-leg angles (deg).
+    #[arg(long, value_name = "X,Z,THETA,ALPHA_F,ALPHA_H")]
+    pose: Option<String>,
+    /// Hind knee arrangement.
+    #[arg(long, value_enum)]
+    hind: Option<HindKnee>,
+    /// Spine spring: `free` (co-optimized) or fixed `K,L` (N/m, m).
+    #[arg(long, value_name = "free|K,L")]
+    spring: Option<String>,
+    /// Solver print level (0 silent .. 5 per-iteration log on stderr).
+    #[arg(long)]
+    print_level: Option<u8>,
+    /// Solver iteration limit.
+    #[arg(long)]
+    max_iter: Option<usize>,
+}
+
+#[derive(Debug, Args)]
+struct JumpArgs {
+    /// Generated model (see `spinejump model list`).
+    #[arg(long)]
+    model: Option<String>,
+    #[command(flatten)]
+    run: RunArgs,
+    /// Number of starts: the static guess, then random forward-moving guesses.
+    #[arg(long)]
+    starts: Option<usize>,
+    /// Seed of the random guesses.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Warm start from a previous run's output directory (its solution.json).
+    #[arg(long, value_name = "DIR")]
+    warm: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct PaperArgs {
+    #[command(flatten)]
+    run: RunArgs,
+    /// Starts per model (static guess + random guesses).
+    #[arg(long, default_value_t = 4)]
+    starts: usize,
+    /// Seed of the random guesses.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output directory.
+    #[arg(long, value_name = "DIR", default_value = "out/paper")]
+    out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+struct BenchArgs {
+    #[command(flatten)]
+    run: RunArgs,
+    /// Repetitions per model (the median is reported).
+    #[arg(long, default_value_t = 5)]
+    repeat: usize,
+}
+
+/// The configuration: the file (or the defaults), then the flags.
+fn configure(run: &RunArgs) -> Result<RunConfig, ConfigError> {
+    let mut c = match &run.config {
+        Some(path) => RunConfig::from_file(path)?,
+        None => RunConfig::default(),
+    };
+    if let Some(s) = &run.schedule {
+        c.schedule.times = parse_list::<5>("--schedule", s)?;
+    }
+    if let Some(ts) = run.time_step {
+        c.schedule.time_step = ts;
+    }
+    if let Some(p) = &run.pose {
+        let [x, z, th, af, ah] = parse_list::<5>("--pose", p)?;
+        c.pose.x = x;
+        c.pose.z = z;
+        c.pose.theta_deg = th;
+        c.pose.alpha_f_deg = af;
+        c.pose.alpha_h_deg = ah;
+    }
+    if let Some(h) = run.hind {
+        c.pose.hind_knee = h;
+    }
+    if let Some(s) = &run.spring {
+        if s.trim() == "free" {
+            c.spring.mode = SpringMode::Free;
+        } else {
+            let [k, l] = parse_list::<2>("--spring", s).map_err(|_| {
+                ConfigError::invalid(
+                    "--spring",
+                    format!("expects `free` or `K,L` (N/m, m), got {s:?}"),
+                )
+            })?;
+            c.spring.mode = SpringMode::Fixed;
+            c.spring.k_s = k;
+            c.spring.l_rest = l;
+        }
+    }
+    if let Some(p) = run.print_level {
+        c.solver.print_level = p;
+    }
+    if let Some(m) = run.max_iter {
+        c.solver.max_iter = m;
+    }
+    Ok(c)
+}
+
+fn jump(args: JumpArgs) -> Result<(), Box<dyn std::error::Error>> {
+    let mut c = configure(&args.run)?;
+    if let Some(m) = args.model {
+        c.model = m;
+    }
+    if let Some(n) = args.starts {
+        c.guess.starts = n;
+    }
+    if let Some(s) = args.seed {
+        c.guess.seed = s;
+    }
+    if let Some(w) = args.warm {
+        c.guess.warm_start = Some(w);
+    }
+    if let Some(o) = args.out {
+        c.out = o;
+    }
+    let outcome = spinejump::run::run(&c)?;
+    spinejump::run::write(&outcome, &c.out)?;
+    print!("{}", spinejump::output::table(&outcome.summary));
+    println!("  outputs in {}", c.out.display());
+    if !outcome.best().solution.status.is_success() {
+        return Err(format!(
+            "the solve ended with {:?} (best iterate written)",
+            outcome.best().solution.status
+        )
+        .into());
+    }
+    Ok(())
+}
+
+fn paper(args: PaperArgs) -> Result<(), Box<dyn std::error::Error>> {
+    let mut c = configure(&args.run)?;
+    c.guess.starts = args.starts;
+    c.guess.seed = args.seed;
+    let report = spinejump::paper::run(&c, &args.out)?;
+    print!("{report}");
+    Ok(())
+}
+
+fn bench(args: BenchArgs) -> Result<(), Box<dyn std::error::Error>> {
+    let c = configure(&args.run)?;
+    let report = spinejump::bench::run(&c, args.repeat.max(1))?;
+    print!("{report}");
+    Ok(())
 }
 
 fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
     match cli.command {
         Commands::Model { cmd } => model_cli::run(cmd),
-        Commands::Jump => Err("jump: not implemented yet".into()),
-        Commands::Paper => Err("paper: not implemented yet".into()),
-        Commands::Bench => Err("bench: not implemented yet".into()),
+        Commands::Jump(a) => jump(a),
+        Commands::Paper(a) => paper(a),
+        Commands::Bench(a) => bench(a),
     }
+}
+
+/// Bad input (configuration, flags, model name, posture) is a usage error; the rest failures.
+fn is_usage_error(err: &(dyn std::error::Error + 'static)) -> bool {
+    use spinejump::JumpError;
+    if err.downcast_ref::<ConfigError>().is_some() {
+        return true;
+    }
+    matches!(
+        err.downcast_ref::<JumpError>(),
+        Some(
+            JumpError::Config(_)
+                | JumpError::UnknownModel { .. }
+                | JumpError::Posture(_)
+                | JumpError::Unsupported { .. }
+        )
+    )
 }
 
 fn main() -> ExitCode {
@@ -53,7 +241,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("error: {err}");
-            ExitCode::from(1)
+            ExitCode::from(if is_usage_error(err.as_ref()) { 2 } else { 1 })
         }
     }
 }

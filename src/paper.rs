@@ -1,0 +1,143 @@
+//! `spinejump paper`: the paper's sample setup for the rigid model, the hybrid with a
+//! co-optimized spring and the hybrid with the paper's spring, beside the paper's numbers.
+
+use crate::config::{RunConfig, SpringMode};
+use crate::error::JumpError;
+use crate::run::{self, RunOutcome};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The paper's reported figures (its Section V).
+pub mod reported {
+    /// Rigid jump distance (m).
+    pub const RIGID_D: f64 = 4.5545;
+    /// Hybrid jump distance with the co-optimized spring (m).
+    pub const HYBRID_D: f64 = 5.6086;
+    /// Co-optimized stiffness (N/m) and rest length (m).
+    pub const K_S: f64 = 180.0;
+    pub const L_REST: f64 = 0.7832;
+    /// Rigid conversion rate (-).
+    pub const RIGID_CVR: f64 = 0.3102;
+}
+
+/// One row of the table.
+struct Row {
+    name: &'static str,
+    paper_d: Option<f64>,
+    outcome: RunOutcome,
+}
+
+/// Run the three setups from `base` (its starts and seed) and write everything under `out`.
+pub fn run(base: &RunConfig, out: &Path) -> Result<String, JumpError> {
+    let setups: [(&'static str, &str, Option<(f64, f64)>, Option<f64>); 3] = [
+        ("rigid", "rigid", None, Some(reported::RIGID_D)),
+        ("hybrid", "hybrid", None, Some(reported::HYBRID_D)),
+        (
+            "hybrid_paper_spring",
+            "hybrid",
+            Some((reported::K_S, reported::L_REST)),
+            None,
+        ),
+    ];
+    // Set every run up first, so that bad input fails before any solve.
+    let mut jumps = Vec::new();
+    for (name, model, spring, paper_d) in setups {
+        let mut c = base.clone();
+        c.model = model.to_string();
+        if let Some((k, l)) = spring {
+            c.spring.mode = SpringMode::Fixed;
+            c.spring.k_s = k;
+            c.spring.l_rest = l;
+        }
+        c.out = out.join(name);
+        jumps.push((name, paper_d, crate::Jump::build(&c)?));
+    }
+    let mut rows = Vec::new();
+    for (name, paper_d, jump) in jumps {
+        let dir = jump.config.out.clone();
+        let outcome = run::run_built(jump)?;
+        run::write(&outcome, &dir)?;
+        rows.push(Row {
+            name,
+            paper_d,
+            outcome,
+        });
+    }
+    let text = table(&rows);
+    std::fs::create_dir_all(out).map_err(|e| JumpError::io(out, e))?;
+    let path = out.join("table.md");
+    std::fs::write(&path, &text).map_err(|e| JumpError::io(&path, e))?;
+    Ok(text)
+}
+
+fn table(rows: &[Row]) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "| run | status | D (m) | paper D (m) | k_s (N/m) | l_rest (m) | E_m (J) | E_s (J) | E_k (J) | CVR | B (m/J) | best of | iterations | solve (s) | checker max |");
+    let _ = writeln!(
+        o,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    let rigid_d = rows
+        .iter()
+        .find(|r| r.name == "rigid")
+        .map(|r| r.outcome.summary.d);
+    for r in rows {
+        let s = &r.outcome.summary;
+        let opt = |v: Option<f64>, p: usize| v.map_or("-".to_string(), |v| format!("{v:.p$}"));
+        let benefit = match (rigid_d, r.name) {
+            (Some(d0), name) if name != "rigid" && s.e_s > 0.0 => Some((s.d - d0) / s.e_s),
+            _ => None,
+        };
+        let solved = r
+            .outcome
+            .results
+            .iter()
+            .filter(|x| x.solution.status.is_success())
+            .count();
+        let _ = writeln!(
+            o,
+            "| {} | {} | {:.4} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} % | {} | {} ({} solved) | {} | {:.3} | {:.1e} |",
+            r.name,
+            s.status,
+            s.d,
+            opt(r.paper_d, 4),
+            opt(s.k_s, 1),
+            opt(s.l_rest, 4),
+            s.e_m,
+            s.e_s,
+            s.e_k,
+            100.0 * s.cvr,
+            opt(benefit, 4),
+            s.starts.len(),
+            solved,
+            s.iterations,
+            s.solve_seconds,
+            s.max_violation
+        );
+    }
+    if let (Some(d0), Some(h)) = (rigid_d, rows.iter().find(|r| r.name == "hybrid")) {
+        let gain = (h.outcome.summary.d - d0) / d0;
+        let paper_gain = (reported::HYBRID_D - reported::RIGID_D) / reported::RIGID_D;
+        let _ = writeln!(
+            o,
+            "\nhybrid vs rigid: {:+.1} % here, {:+.1} % in the paper",
+            100.0 * gain,
+            100.0 * paper_gain
+        );
+    }
+    if let Some(r) = rows.iter().find(|r| r.name == "rigid") {
+        let _ = writeln!(
+            o,
+            "rigid CVR: {:.2} % here, {:.2} % in the paper",
+            100.0 * r.outcome.summary.cvr,
+            100.0 * reported::RIGID_CVR
+        );
+    }
+    let _ = writeln!(
+        o,
+        "paper's co-optimized spring: k_s = {} N/m, l_rest = {} m",
+        reported::K_S,
+        reported::L_REST
+    );
+    o
+}
