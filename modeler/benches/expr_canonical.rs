@@ -1,5 +1,6 @@
 //! Canonicalizing the full elastic 5-link mass matrix (64 entries, angle sums such as
-//! `q_1 + q_2 - theta`). Run: `cargo bench -p modeler --bench expr_canonical`.
+//! `q_1 + q_2 - theta`) and its Coriolis vector.
+//! Run: `cargo bench -p modeler --bench expr_canonical`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 

@@ -100,3 +100,43 @@ fn massless_legs_leave_the_papers_hybrid_mass_matrix() {
     let full = a.canonical(model.mass_matrix[4][4]).unwrap();
     assert!(!a.is_zero(full));
 }
+
+#[test]
+fn canonical_coriolis_vector_evaluates_like_the_raw_one_and_satisfies_the_energy_identity() {
+    let mut model = five_link::build();
+    let bias = model.bias();
+    let a = &mut model.arena;
+    let canon = a.canonical_many(&bias).unwrap();
+    let raw_prog = a.compile(&bias);
+    let canon_prog = a.compile(&canon);
+    // Energy identity (the skew-symmetry of Mdot - 2C): with T = 1/2 Qdot^T M Qdot,
+    // Qdot . dT/dQ = 1/2 Qdot^T Mdot Qdot, so Qdot . b = 1/2 Qdot^T Mdot Qdot exactly.
+    let n = model.rates.len();
+    let qd: Vec<ExprId> = model.rates.iter().map(|&r| a.symbol_expr(r)).collect();
+    let mut mdot_terms = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                let d = a.diff(model.mass_matrix[i][j], model.coordinates[k]);
+                mdot_terms.push(a.product(&[d, qd[k], qd[i], qd[j]]));
+            }
+        }
+    }
+    let quad = a.sum(&mdot_terms);
+    let half = a.rational(1, 2).unwrap();
+    let half_quad = a.mul(half, quad);
+    let power: Vec<ExprId> = (0..n).map(|i| a.mul(qd[i], canon[i])).collect();
+    let qb = a.sum(&power);
+    assert!(a.equivalent(qb, half_quad).unwrap());
+    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+    for _ in 0..100 {
+        let values: Vec<f64> = (0..a.symbol_count())
+            .map(|_| rng.random_range(-2.0..2.0))
+            .collect();
+        let x = raw_prog.eval_vec(&values).unwrap();
+        let y = canon_prog.eval_vec(&values).unwrap();
+        for (u, v) in x.iter().zip(&y) {
+            assert!((u - v).abs() <= 1e-9 * (1.0 + u.abs()), "{u} vs {v}");
+        }
+    }
+}
