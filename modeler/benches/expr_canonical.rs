@@ -22,6 +22,20 @@ fn canonical_mass_matrix(c: &mut Criterion) {
         },
     );
     c.bench_function(
+        "canonical Coriolis vector b of the elastic 5-link model",
+        |b| {
+            b.iter_batched(
+                || {
+                    let mut model = five_link::build();
+                    let bias = model.bias();
+                    (model, bias)
+                },
+                |(mut model, bias)| model.arena.canonical_many(&bias).unwrap(),
+                criterion::BatchSize::LargeInput,
+            )
+        },
+    );
+    c.bench_function(
         "build T and the Hessian M of the elastic 5-link model",
         |b| b.iter(five_link::build),
     );

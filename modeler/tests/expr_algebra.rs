@@ -234,3 +234,20 @@ fn free_symbols_and_dependence() {
     assert_eq!(a.symbol("x"), x);
     assert_eq!(a.symbol_count(), 3);
 }
+
+#[test]
+fn arena_and_program_can_move_between_threads() {
+    fn send_sync<T: Send + Sync>() {}
+    send_sync::<Arena>();
+    send_sync::<modeler::expr::Program>();
+    let mut a = Arena::new();
+    let x = a.symbol("x");
+    let e = a.mul(x, x);
+    let c = std::thread::spawn(move || {
+        let c = a.canonical(e).unwrap();
+        a.to_plain(c)
+    })
+    .join()
+    .unwrap();
+    assert_eq!(c, "x^2");
+}

@@ -80,6 +80,10 @@ impl Node {
 /// A flat, hash-consed store of expressions (egg style): `nodes[i]` refers only to nodes
 /// with smaller indices, and each distinct node is stored once, so shared subexpressions
 /// are shared ids (common-subexpression elimination falls out of construction).
+///
+/// Nodes are never removed or changed, so ids stay valid for the arena's lifetime; memo
+/// tables for derivatives and canonical forms live in the arena too. An arena holds at
+/// most `u32::MAX` nodes (beyond that, interning panics; memory runs out long before).
 #[derive(Debug, Clone)]
 pub struct Arena {
     nodes: Vec<Node>,

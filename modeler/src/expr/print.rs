@@ -2,11 +2,15 @@
 //! (`m_{f} l_{s}^{2} + I_{b}`, `\sin\theta`).
 //!
 //! Both printers are deterministic and independent of node ids, so two arenas holding the
-//! same expression print it the same way: sums show higher-degree terms first, products
-//! show plain factors before powers, and ties are broken by [`Arena::structural_cmp`].
-//! Parentheses are minimal. Sums print their constant last, products their coefficient first;
-//! negative terms print as subtraction and negative powers as a denominator. The plain
-//! form is what [`Arena::parse`](super::Arena::parse) reads back.
+//! same expression print it the same way: sums show higher-degree terms first and their
+//! constant last, products show the coefficient first and plain factors before powers, and
+//! ties are broken by [`Arena::structural_cmp`]. Negative terms print as subtraction and
+//! negative powers as a denominator; parentheses are minimal. The plain form is what
+//! [`Arena::parse`](super::Arena::parse) reads back.
+//!
+//! Printing writes the expression as a tree: a DAG with much sharing prints much longer
+//! than its node count (print canonical forms or small expressions; codegen works on the
+//! DAG itself).
 
 use super::{Arena, ExprId, Node, Rational};
 
