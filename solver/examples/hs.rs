@@ -39,6 +39,7 @@ fn main() {
         }
     };
     let mut failures = 0;
+    #[allow(unused_mut)]
     let mut ratios: Vec<(f64, f64)> = Vec::new();
     for p in hock_schittkowski::all() {
         if !names.is_empty() && !names.iter().any(|n| n.eq_ignore_ascii_case(p.name)) {

@@ -238,7 +238,6 @@ fn least_squares_multipliers(
 
 struct OptimalityErrors {
     inf_du: f64,
-    inf_pr: f64,
     /// Scaled optimality error E_μ.
     error: f64,
     unscaled_du: f64,
@@ -298,7 +297,6 @@ fn optimality_errors(
             .fold(0.0f64, |a, (c, d)| a.max((c / d).abs()));
     OptimalityErrors {
         inf_du,
-        inf_pr,
         error,
         unscaled_du: inf_du / un.obj,
         unscaled_pr,

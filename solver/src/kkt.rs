@@ -77,11 +77,6 @@ impl Kkt {
         })
     }
 
-    /// Dimension `n + m`.
-    pub fn dim(&self) -> usize {
-        self.n + self.m
-    }
-
     /// Assembles `[[H + diag + δ_w I, Jᵀ], [J, −δ_c I]]` and factorizes it.
     /// `hess` may be empty (a zero Hessian). `extra` adds dense low-rank columns? no: plain.
     pub fn factorize(

@@ -29,6 +29,12 @@ fn check(steps: usize) {
         .fold(0.0, f64::max);
     assert!(umax <= 0.2 + 1e-9 && umax > 0.2 - 1e-6, "max |u| = {umax}");
     assert!(sol.stats.iterations < 100);
+    // The time split is reported and consistent.
+    let st = &sol.stats;
+    assert!(st.factorization_time > std::time::Duration::ZERO);
+    assert!(st.function_evaluation_time > std::time::Duration::ZERO);
+    assert!(st.factorization_time + st.function_evaluation_time <= st.wall_time);
+    assert_eq!(sol.history.len(), st.iterations + 1);
     assert_eq!(p.num_variables(), 3 * (steps + 1));
 }
 
