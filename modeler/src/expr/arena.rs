@@ -124,13 +124,16 @@ impl Arena {
     /// Store `node` once; return the id of the existing copy if there is one.
     /// Callers must respect the [`Node`] invariants; the public constructors do.
     pub(crate) fn intern(&mut self, node: Node) -> ExprId {
-        if let Some(&id) = self.index.get(&node) {
-            return id;
+        let next = self.nodes.len();
+        match self.index.entry(node) {
+            std::collections::hash_map::Entry::Occupied(o) => *o.get(),
+            std::collections::hash_map::Entry::Vacant(v) => {
+                let id = ExprId(u32::try_from(next).expect("arena exceeds u32::MAX nodes"));
+                self.nodes.push(v.key().clone());
+                v.insert(id);
+                id
+            }
         }
-        let id = ExprId(u32::try_from(self.nodes.len()).expect("arena exceeds u32::MAX nodes"));
-        self.nodes.push(node.clone());
-        self.index.insert(node, id);
-        id
     }
 
     /// Record the first exact-arithmetic error (later ones are dropped).

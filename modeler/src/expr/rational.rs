@@ -121,6 +121,13 @@ impl Rational {
     }
 
     pub fn checked_add(&self, other: &Rational) -> Result<Rational, ExprError> {
+        if self.den == 1 && other.den == 1 {
+            // Integers (the common case): no gcd needed.
+            return match self.num.checked_add(other.num) {
+                Some(n) if n != i128::MIN => Ok(Rational { num: n, den: 1 }),
+                _ => Err(overflow("addition")),
+            };
+        }
         let g = gcd(self.den, other.den);
         let (db, dd) = (self.den / g, other.den / g);
         let a = self.num.checked_mul(dd).ok_or(overflow("addition"))?;
@@ -137,6 +144,12 @@ impl Rational {
     pub fn checked_mul(&self, other: &Rational) -> Result<Rational, ExprError> {
         if self.is_zero() || other.is_zero() {
             return Ok(Rational::ZERO);
+        }
+        if self.den == 1 && other.den == 1 {
+            return match self.num.checked_mul(other.num) {
+                Some(n) if n != i128::MIN => Ok(Rational { num: n, den: 1 }),
+                _ => Err(overflow("multiplication")),
+            };
         }
         let g1 = gcd(self.num, other.den);
         let g2 = gcd(other.num, self.den);
