@@ -17,6 +17,7 @@ pub mod checker;
 pub mod config;
 pub mod energy;
 pub mod error;
+pub mod figures;
 pub mod guess;
 pub mod models;
 pub mod output;
