@@ -315,5 +315,16 @@ mod tests {
             Rational::new(i128::MIN, 1),
             Err(ExprError::Overflow { .. })
         ));
+        // A result of exactly i128::MIN is refused too, so negation can never overflow.
+        let most_negative = r(-i128::MAX, 1);
+        assert!(matches!(
+            most_negative.checked_add(&Rational::MINUS_ONE),
+            Err(ExprError::Overflow { .. })
+        ));
+        let half_min = r(i128::MIN / 2, 1);
+        assert!(matches!(
+            half_min.checked_mul(&Rational::TWO),
+            Err(ExprError::Overflow { .. })
+        ));
     }
 }
