@@ -1,5 +1,5 @@
 //! A discretized optimal control problem (banded, nonlinear, fixed initial state, active
-//! control bounds) solves; the ≥ 10 000-variable instance is `#[ignore]` in debug builds.
+//! control bounds) solves, including an instance with more than 10 000 variables.
 
 use solver::collection::optimal_control::Pendulum;
 use solver::{Problem, Settings, Solver, Status};
@@ -43,8 +43,8 @@ fn pendulum_200_steps() {
     check(200);
 }
 
+/// 10 203 variables, 6 800 constraints (about a second in the test profile).
 #[test]
-#[ignore = "about 10 000 variables; run with --release -- --ignored"]
 fn pendulum_10_000_variables() {
     check(3400);
 }
