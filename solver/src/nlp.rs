@@ -71,6 +71,8 @@ pub(crate) struct ScaledProblem<'a> {
     jac_keep: Vec<Option<usize>>,
     jac_user: RefCell<Vec<f64>>,
     n_user_jac: usize,
+    /// Number of user Jacobian entries kept (the slack entries follow them).
+    n_kept_jac: usize,
     hess_structure: Vec<(usize, usize)>,
     hess_keep: Vec<Option<usize>>,
     hess_user: RefCell<Vec<f64>>,
@@ -282,6 +284,7 @@ impl<'a> ScaledProblem<'a> {
             lower,
             upper,
             n_user_jac: jac_user_structure.len(),
+            n_kept_jac: jac_keep.iter().flatten().count(),
             jac_user: RefCell::new(vec![0.0; jac_user_structure.len()]),
             jac_structure,
             jac_keep,
@@ -419,9 +422,8 @@ impl InternalNlp for ScaledProblem<'_> {
                 v[*p] = ju[t] * self.row_scale[self.jac_structure[*p].0];
             }
         }
-        let base = self.jac_keep.iter().flatten().count();
-        for (p, val) in v.iter_mut().enumerate().skip(base) {
-            let _ = p;
+        // The slack entries (−1) follow the kept user entries.
+        for val in v.iter_mut().skip(self.n_kept_jac) {
             *val = -1.0;
         }
         Ok(())
