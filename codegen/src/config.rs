@@ -1,7 +1,7 @@
 //! Build-script driver (prost-build style): generate one module per model file, skip the
 //! unchanged ones, write only what changed, and an index that includes them all.
 //!
-//! ```text
+//! ```no_run
 //! // build.rs of the `generated` crate
 //! let report = codegen::Config::new("../models", std::env::var("OUT_DIR").unwrap())
 //!     .generator_fingerprint("build-script-hash")
@@ -89,6 +89,14 @@ impl Config {
     pub fn generator_fingerprint(mut self, fingerprint: impl Into<String>) -> Self {
         self.generator = fingerprint.into();
         self
+    }
+
+    /// Runs with the modeler: `modeler::load_model` then [`crate::lower::model_spec`].
+    pub fn run(&self) -> Result<Report, BuildError> {
+        self.run_with(&|path: &Path| {
+            let model = modeler::load_model(path).map_err(|e| e.to_string())?;
+            crate::lower::model_spec(&model).map_err(|e| e.to_string())
+        })
     }
 
     /// The model files `models_dir/*.toml` as `(name, path)`, sorted by name.

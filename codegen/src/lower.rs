@@ -7,6 +7,7 @@
 //! index (`Symbol(s.index())`), so a [`crate::spec`] can bind them by `SymbolId`.
 
 use crate::graph::{Graph, GraphError, Node, NodeId, Rational, Symbol};
+use crate::spec::{BlockSpec, FunctionSpec, ModelSpec, ParamSpec, SpineForm, SpineKind, SpineSpec};
 use modeler::expr::{Arena, ExprId, Node as ENode, SymbolId};
 
 /// Converts arena expressions into one shared [`Graph`], memoizing per `ExprId`, so that
@@ -106,6 +107,111 @@ impl<'a> Lowering<'a> {
             _ => self.graph.add(Node::Mul(factors)),
         }
     }
+}
+
+/// The generator's input for one modeler model: every expression of M, b, g and of all
+/// functions lowered into one shared graph (so shared subexpressions stay shared), names
+/// and patterns copied.
+pub fn model_spec(m: &modeler::SymbolicModel) -> Result<ModelSpec, GraphError> {
+    let mut l = Lowering::new(&m.arena);
+    let mass_matrix = m
+        .mass_matrix
+        .iter()
+        .map(|row| l.lower_all(row))
+        .collect::<Result<Vec<_>, _>>()?;
+    let bias = l.lower_all(&m.bias)?;
+    let gravity = l.lower_all(&m.gravity)?;
+    let mut roots: Vec<ExprId> = m.bias.iter().chain(&m.gravity).copied().collect();
+    roots.extend(m.mass_matrix.iter().flatten());
+    let mut functions = Vec::with_capacity(m.functions.len());
+    for f in &m.functions {
+        let lower_entries = |l: &mut Lowering, v: &[(usize, usize, ExprId)]| {
+            v.iter()
+                .map(|&(r, c, e)| Ok((r, c, l.lower(e)?)))
+                .collect::<Result<Vec<_>, GraphError>>()
+        };
+        let outputs = f
+            .outputs
+            .iter()
+            .map(|(n, e)| Ok((n.clone(), l.lower(*e)?)))
+            .collect::<Result<Vec<_>, GraphError>>()?;
+        let jacobian = lower_entries(&mut l, &f.jacobian)?;
+        let hessian = lower_entries(&mut l, &f.hessian)?;
+        roots.extend(f.outputs.iter().map(|o| o.1));
+        roots.extend(f.jacobian.iter().map(|e| e.2));
+        roots.extend(f.hessian.iter().map(|e| e.2));
+        functions.push(FunctionSpec {
+            name: f.name.clone(),
+            doc: f.doc.clone(),
+            blocks: f
+                .blocks
+                .iter()
+                .map(|b| BlockSpec {
+                    name: b.name.clone(),
+                    elements: b
+                        .elements
+                        .iter()
+                        .map(|(n, s)| (n.clone(), symbol(*s)))
+                        .collect(),
+                })
+                .collect(),
+            outputs,
+            jacobian,
+            hessian_weights: f.hessian_weights.iter().map(|s| symbol(*s)).collect(),
+            hessian,
+        });
+    }
+    let mut named: Vec<SymbolId> = m.arena.free_symbols(&roots);
+    named.extend(&m.q);
+    named.extend(&m.qd);
+    named.extend(m.params.iter().map(|p| p.symbol));
+    let symbol_names = named
+        .into_iter()
+        .map(|s| (symbol(s), m.arena.symbol_name(s).to_string()))
+        .collect();
+    Ok(ModelSpec {
+        name: m.name.clone(),
+        source: m.source.clone(),
+        doc: m.doc.clone(),
+        source_text: m.source_text.clone(),
+        graph: l.finish(),
+        coordinates: m.coordinates.clone(),
+        q: m.q.iter().map(|s| symbol(*s)).collect(),
+        qd: m.qd.iter().map(|s| symbol(*s)).collect(),
+        reduced: m.reduced,
+        params: m
+            .params
+            .iter()
+            .map(|p| ParamSpec {
+                name: p.name.clone(),
+                unit: p.unit.clone(),
+                default: p.default,
+                doc: p.doc.clone(),
+                symbol: symbol(p.symbol),
+            })
+            .collect(),
+        points: m.points.clone(),
+        spine: m.spine.as_ref().map(|s| SpineSpec {
+            coordinate: s.coordinate,
+            kind: match s.kind {
+                modeler::SpineKind::Prismatic => SpineKind::Prismatic,
+                modeler::SpineKind::Revolute => SpineKind::Revolute,
+            },
+            form: match s.form {
+                modeler::description::SpringForm::Implicit => SpineForm::Implicit,
+                modeler::description::SpringForm::Explicit => SpineForm::Explicit,
+            },
+            lock_initial: s.lock_initial.clone(),
+            lock_final: s.lock_final.clone(),
+            stiffness: s.stiffness.clone(),
+            rest: s.rest.clone(),
+        }),
+        mass_matrix,
+        bias,
+        gravity,
+        functions,
+        symbol_names,
+    })
 }
 
 #[cfg(test)]

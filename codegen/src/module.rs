@@ -238,9 +238,9 @@ impl ModuleWriter<'_> {
             s.source,
             s.coordinates.join(", "),
             if s.reduced {
-                "Reduced (massless driven legs: leg angles and contact forces are inputs)"
+                "Reduced (massless driven links: their joint angles and the contact forces are inputs)"
             } else {
-                "Full (leg links have mass; leg angles are coordinates)"
+                "Full (every joint coordinate is a generalized coordinate)"
             },
             s.name,
             sname,
