@@ -166,10 +166,10 @@ impl Parser<'_> {
             let (rhs, rhs_dim) = self.unary()?;
             if op == '*' {
                 acc = Formula::Mul(Box::new(acc), Box::new(rhs));
-                dim = dim.mul(rhs_dim);
+                dim = dim * rhs_dim;
             } else {
                 acc = Formula::Div(Box::new(acc), Box::new(rhs));
-                dim = dim.div(rhs_dim);
+                dim = dim / rhs_dim;
             }
         }
     }

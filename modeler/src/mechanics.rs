@@ -402,12 +402,12 @@ impl Mechanics {
         let twice_t = arena.sum(&t_terms);
         let kinetic_quadratic = arena.mul(half, twice_t);
         let mut bias_raw = Vec::with_capacity(n);
-        for i in 0..n {
-            let mdot_qd = time_derivative(arena, p_terms[i], &s.q, &s.qd);
-            let dt_dq = arena.diff(kinetic_quadratic, s.q[i]);
+        for (&p_i, &q_i) in p_terms.iter().zip(&s.q) {
+            let mdot_qd = time_derivative(arena, p_i, &s.q, &s.qd);
+            let dt_dq = arena.diff(kinetic_quadratic, q_i);
             let mut b = arena.sub(mdot_qd, dt_dq);
             if matches!(&desc.spine, Some(sp) if sp.form == SpringForm::Implicit) {
-                let dvs = arena.diff(spring_potential_raw, s.q[i]);
+                let dvs = arena.diff(spring_potential_raw, q_i);
                 b = arena.add(b, dvs);
             }
             bias_raw.push(b);

@@ -210,10 +210,10 @@ fn build(desc: Description, source: &str, text: &str) -> Result<SymbolicModel, E
     // Generalized contact force J_c^T F, per coordinate.
     let mut contact_force = vec![a.zero(); n];
     for (c, rows) in mech.contact_jacobians.iter().enumerate() {
-        for axis in 0..2 {
+        for (axis, row) in rows.iter().enumerate() {
             let f = expr(a, s.forces[2 * c + axis]);
-            for (i, slot) in contact_force.iter_mut().enumerate() {
-                let term = a.mul(rows[axis][i], f);
+            for (slot, &j) in contact_force.iter_mut().zip(row) {
+                let term = a.mul(j, f);
                 *slot = a.add(*slot, term);
             }
         }
@@ -221,11 +221,13 @@ fn build(desc: Description, source: &str, text: &str) -> Result<SymbolicModel, E
 
     // Residual M Qdd + b + g - J_c^T F - S F_s (- S^T tau for full models).
     let mut residual = Vec::with_capacity(n);
-    for i in 0..n {
-        let mut terms: Vec<ExprId> = (0..n)
-            .map(|j| {
-                let qdd = expr(a, s.qdd[j]);
-                a.mul(mech.mass_matrix[i][j], qdd)
+    for (i, row) in mech.mass_matrix.iter().enumerate() {
+        let mut terms: Vec<ExprId> = row
+            .iter()
+            .zip(&s.qdd)
+            .map(|(&m_ij, &qdd_j)| {
+                let qdd = expr(a, qdd_j);
+                a.mul(m_ij, qdd)
             })
             .collect();
         terms.push(mech.bias[i]);

@@ -36,20 +36,6 @@ impl Dimension {
         Dimension { mass, length, time }
     }
 
-    /// Dimension of a product.
-    pub fn mul(self, other: Dimension) -> Dimension {
-        Dimension::new(
-            self.mass + other.mass,
-            self.length + other.length,
-            self.time + other.time,
-        )
-    }
-
-    /// Dimension of a quotient.
-    pub fn div(self, other: Dimension) -> Dimension {
-        self.mul(other.powi(-1))
-    }
-
     /// Dimension of an integer power.
     pub fn powi(self, n: i32) -> Dimension {
         Dimension::new(self.mass * n, self.length * n, self.time * n)
@@ -82,7 +68,7 @@ impl Dimension {
                     .to_string(),
             );
         }
-        dim = dim.mul(parse_factors(numerator, text)?);
+        dim = dim * parse_factors(numerator, text)?;
         if let Some(den) = denominator {
             if den.contains('/') {
                 return Err(format!(
@@ -92,7 +78,7 @@ impl Dimension {
             if den.trim().is_empty() {
                 return Err(format!("expected a unit after `/` in \"{text}\""));
             }
-            dim = dim.div(parse_factors(den, text)?);
+            dim = dim / parse_factors(den, text)?;
         }
         Ok(dim)
     }
@@ -122,13 +108,35 @@ fn parse_factors(part: &str, whole: &str) -> Result<Dimension, String> {
             "N" => Dimension::new(1, 1, -2),
             "J" => Dimension::new(1, 2, -2),
             "rad" | "1" => Dimension::NONE,
-            other => return Err(format!(
+            other => {
+                return Err(format!(
                 "expected a unit made of kg, m, s, N, J, rad or 1 in \"{whole}\", found `{other}`"
-            )),
+            ))
+            }
         };
-        dim = dim.mul(base.powi(exponent));
+        dim = dim * base.powi(exponent);
     }
     Ok(dim)
+}
+
+impl std::ops::Mul for Dimension {
+    type Output = Dimension;
+    /// Dimension of a product.
+    fn mul(self, other: Dimension) -> Dimension {
+        Dimension::new(
+            self.mass + other.mass,
+            self.length + other.length,
+            self.time + other.time,
+        )
+    }
+}
+
+impl std::ops::Div for Dimension {
+    type Output = Dimension;
+    /// Dimension of a quotient.
+    fn div(self, other: Dimension) -> Dimension {
+        self * other.powi(-1)
+    }
 }
 
 impl fmt::Display for Dimension {
@@ -187,7 +195,7 @@ mod tests {
 
     #[test]
     fn arithmetic_and_display() {
-        let force = Dimension::MASS.mul(Dimension::ACCELERATION);
+        let force = Dimension::MASS * Dimension::ACCELERATION;
         assert_eq!(force.to_string(), "kg m s^-2");
         assert_eq!(Dimension::INERTIA.sqrt(), None);
         assert_eq!(Dimension::LENGTH.powi(2).sqrt(), Some(Dimension::LENGTH));
