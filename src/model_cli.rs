@@ -108,7 +108,10 @@ fn list() -> String {
         let params: Vec<String> = info
             .params
             .iter()
-            .map(|p| format!("{}={} {}", p.name, p.default, p.unit))
+            .map(|p| match p.unit {
+                "1" | "" => format!("{}={}", p.name, p.default),
+                unit => format!("{}={} {unit}", p.name, p.default),
+            })
             .collect();
         let _ = writeln!(out, "  parameters: {}", params.join(", "));
         let functions: Vec<&str> = info.functions.iter().map(|f| f.name).collect();
