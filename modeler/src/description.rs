@@ -20,6 +20,7 @@ use std::collections::HashMap;
 use toml::Spanned;
 
 use crate::error::{ModelError, Source};
+use crate::expr::Arena;
 use crate::formula::{parse_formula, Formula};
 use crate::schema::{FormulaText, Name, RawJoint, RawModel};
 use crate::units::Dimension;
@@ -361,6 +362,26 @@ impl Checker<'_> {
             };
             self.err(offset, format!("in {what}: {}", e.message))
         })?;
+        // Constant parts must be exact (no division by the constant zero, no square root of
+        // a negative constant): build the formula in a scratch arena and ask it.
+        let mut scratch = Arena::new();
+        let symbols: Vec<_> = self
+            .params
+            .iter()
+            .map(|p| {
+                let e = scratch.symbol(&p.name);
+                scratch.as_symbol(e).expect("a symbol")
+            })
+            .collect();
+        let exact = formula
+            .build(&mut scratch, &symbols)
+            .and_then(|_| scratch.check());
+        if let Err(e) = exact {
+            return Err(self.err(
+                start,
+                format!("expected {what} that can be evaluated exactly: {e}"),
+            ));
+        }
         // The constant zero is a zero of any unit.
         let zero = matches!(formula, Formula::Number(n) if n.num == 0);
         if dim != expected && !zero {

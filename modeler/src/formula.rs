@@ -16,6 +16,7 @@
 //! Parsing also infers the physical [`Dimension`] of the formula, so that `mass = "l_B"` is
 //! rejected. The parsed tree is then built into the expression arena by the model loader.
 
+use crate::expr::{Arena, ExprError, ExprId, SymbolId};
 use crate::units::Dimension;
 
 /// An exact rational constant `num / den` as written in a formula (`den > 0`, not reduced).
@@ -45,6 +46,46 @@ impl Formula {
     /// The constant zero.
     pub fn zero() -> Formula {
         Formula::Number(Number { num: 0, den: 1 })
+    }
+
+    /// The formula as an arena expression, parameter `i` being the symbol `params[i]`.
+    /// Exact-arithmetic failures (e.g. a division by the constant zero) are recorded in the
+    /// arena; see [`Arena::check`].
+    pub fn build(&self, arena: &mut Arena, params: &[SymbolId]) -> Result<ExprId, ExprError> {
+        Ok(match self {
+            Formula::Number(n) => arena.rational(n.num, n.den)?,
+            Formula::Param(i) => arena.symbol_expr(params[*i]),
+            Formula::Neg(a) => {
+                let a = a.build(arena, params)?;
+                arena.neg(a)
+            }
+            Formula::Add(a, b) | Formula::Sub(a, b) | Formula::Mul(a, b) | Formula::Div(a, b) => {
+                let x = a.build(arena, params)?;
+                let y = b.build(arena, params)?;
+                match self {
+                    Formula::Add(..) => arena.add(x, y),
+                    Formula::Sub(..) => arena.sub(x, y),
+                    Formula::Mul(..) => arena.mul(x, y),
+                    _ => arena.div(x, y),
+                }
+            }
+            Formula::Pow(a, k) => {
+                let a = a.build(arena, params)?;
+                arena.pow(a, *k)
+            }
+            Formula::Sin(a) => {
+                let a = a.build(arena, params)?;
+                arena.sin(a)
+            }
+            Formula::Cos(a) => {
+                let a = a.build(arena, params)?;
+                arena.cos(a)
+            }
+            Formula::Sqrt(a) => {
+                let a = a.build(arena, params)?;
+                arena.sqrt(a)
+            }
+        })
     }
 }
 

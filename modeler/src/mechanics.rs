@@ -23,7 +23,6 @@
 
 use crate::description::{Coordinate, Description, JointType, SpringForm, TorsoCentre};
 use crate::expr::{Arena, ExprError, ExprId, Rational, SymbolId};
-use crate::formula::Formula;
 
 /// A body frame in the world: origin `(x, z)`, unit axes `e`, `n`, and the counter-clockwise
 /// angular velocity (`None` below a driven joint, where the link is massless and its rate
@@ -80,48 +79,6 @@ pub struct Mechanics {
     pub contact_bias: Vec<[ExprId; 2]>,
     /// Torso centre and its velocity, if the model declares a torso.
     pub torso: Option<[ExprId; 4]>,
-}
-
-/// The arena expression of a formula over the parameter symbols.
-pub fn lower_formula(
-    arena: &mut Arena,
-    formula: &Formula,
-    params: &[SymbolId],
-) -> Result<ExprId, ExprError> {
-    Ok(match formula {
-        Formula::Number(n) => arena.rational(n.num, n.den)?,
-        Formula::Param(i) => arena.symbol_expr(params[*i]),
-        Formula::Neg(a) => {
-            let a = lower_formula(arena, a, params)?;
-            arena.neg(a)
-        }
-        Formula::Add(a, b) | Formula::Sub(a, b) | Formula::Mul(a, b) | Formula::Div(a, b) => {
-            let x = lower_formula(arena, a, params)?;
-            let y = lower_formula(arena, b, params)?;
-            match formula {
-                Formula::Add(..) => arena.add(x, y),
-                Formula::Sub(..) => arena.sub(x, y),
-                Formula::Mul(..) => arena.mul(x, y),
-                _ => arena.div(x, y),
-            }
-        }
-        Formula::Pow(a, k) => {
-            let a = lower_formula(arena, a, params)?;
-            arena.pow(a, *k)
-        }
-        Formula::Sin(a) => {
-            let a = lower_formula(arena, a, params)?;
-            arena.sin(a)
-        }
-        Formula::Cos(a) => {
-            let a = lower_formula(arena, a, params)?;
-            arena.cos(a)
-        }
-        Formula::Sqrt(a) => {
-            let a = lower_formula(arena, a, params)?;
-            arena.sqrt(a)
-        }
-    })
 }
 
 /// `sum_i d e / d Q_i * Qd_i`: the time derivative of an expression of `Q` (parameters
@@ -236,8 +193,8 @@ impl Mechanics {
                     ccw,
                 } => {
                     let o = [
-                        lower_formula(arena, &origin[0], &s.params)?,
-                        lower_formula(arena, &origin[1], &s.params)?,
+                        origin[0].build(arena, &s.params)?,
+                        origin[1].build(arena, &s.params)?,
                     ];
                     let offset = in_world(arena, &parent, o);
                     let angle = coordinate(arena, *c);
@@ -276,7 +233,7 @@ impl Mechanics {
                     let d = coordinate(arena, *c);
                     let mut local = [arena.zero(); 2];
                     for k in 0..2 {
-                        let o = lower_formula(arena, &origin[k], &s.params)?;
+                        let o = origin[k].build(arena, &s.params)?;
                         let a = arena.int(i64::from(axis[k]));
                         let slide = arena.mul(a, d);
                         local[k] = arena.add(o, slide);
@@ -302,7 +259,7 @@ impl Mechanics {
             .collect();
 
         // CoMs, points, energies.
-        let g = lower_formula(arena, &desc.gravity, &s.params)?;
+        let g = desc.gravity.build(arena, &s.params)?;
         let half = arena.constant(Rational::new(1, 2)?);
         let mut com = Vec::with_capacity(desc.bodies.len());
         let mut kinetic_terms = Vec::new();
@@ -315,13 +272,13 @@ impl Mechanics {
                 continue;
             };
             let c = [
-                lower_formula(arena, &inertial.com[0], &s.params)?,
-                lower_formula(arena, &inertial.com[1], &s.params)?,
+                inertial.com[0].build(arena, &s.params)?,
+                inertial.com[1].build(arena, &s.params)?,
             ];
             let offset = in_world(arena, frame, c);
             let p = add2(arena, frame.origin, offset);
-            let m = lower_formula(arena, &inertial.mass, &s.params)?;
-            let inertia = lower_formula(arena, &inertial.inertia, &s.params)?;
+            let m = inertial.mass.build(arena, &s.params)?;
+            let inertia = inertial.inertia.build(arena, &s.params)?;
             let v = p.map(|x| time_derivative(arena, x, &s.q, &s.qd));
             let v2 = {
                 let a = arena.square(v[0]);
@@ -347,8 +304,8 @@ impl Mechanics {
         for point in &desc.points {
             let frame = &frames[point.body];
             let at = [
-                lower_formula(arena, &point.at[0], &s.params)?,
-                lower_formula(arena, &point.at[1], &s.params)?,
+                point.at[0].build(arena, &s.params)?,
+                point.at[1].build(arena, &s.params)?,
             ];
             let offset = in_world(arena, frame, at);
             let p = add2(arena, frame.origin, offset);

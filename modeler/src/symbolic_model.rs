@@ -248,8 +248,11 @@ fn build(desc: Description, source: &str, text: &str) -> Result<SymbolicModel, E
         }
     }
 
+    // One weight per output of the largest function (dynamics, points, joint torques, torso,
+    // energy, contact Jacobian and bias).
     let max_outputs = n
         .max(2 * desc.points.len())
+        .max(desc.actuators.len())
         .max(2 * desc.contacts.len() * n)
         .max(4);
     let weights: Vec<SymbolId> = (0..max_outputs)

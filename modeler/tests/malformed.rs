@@ -21,6 +21,7 @@ const CASES: &[(&str, usize, usize, &str)] = &[
         ("cyclic_tree.toml", 33, 1, "expected the joints to form a tree rooted at `world`, but bodies hang from each other in a cycle: left -> right -> left"),
         ("disconnected_tree.toml", 23, 1, "expected body `loose` to be connected: it is the child of no joint (the tree is disconnected)"),
         ("driven_with_mass.toml", 29, 1, "expected body `leg` to be massless: it is moved by the driven joint `hip` (driven joints only move massless links; make its coordinate a generalized coordinate for a full model)"),
+        ("division_by_zero.toml", 13, 9, "expected the mass of body `torso` that can be evaluated exactly: division by the constant zero"),
         ("duplicate_key.toml", 14, 1, "expected each key once per table, found a duplicate key"),
         ("duplicate_names.toml", 3, 27, "expected a unique name, but `theta` is already a parameter (line 10, column 1)"),
         ("floating_not_on_world.toml", 31, 11, r#"expected parent "world" for the floating base `saddle`"#),
