@@ -288,8 +288,7 @@ fn jump_sequence_is_drawn_to_scale_with_the_flight_in_the_csv() {
     // torso's ends are at pitch -theta = +0.2 (nose-down).
     let last_t = rows
         .iter()
-        .filter(|r| r[0] == "flight" && r[1] == "rigid")
-        .last()
+        .rfind(|r| r[0] == "flight" && r[1] == "rigid")
         .unwrap()[2]
         .clone();
     let at = |name: &str| {
@@ -306,19 +305,20 @@ fn jump_sequence_is_drawn_to_scale_with_the_flight_in_the_csv() {
     assert_eq!(ground.len(), 2);
 }
 
-fn joint_series(label: &str, t1: f64, spine: bool) -> JointSeries {
+fn joint_series(label: &str, t1: f64, spine: bool, gain: f64) -> JointSeries {
     let n = 50;
     let node_times: Vec<f64> = (0..=n).map(|k| 0.02 * k as f64).collect();
     let mut torque = Vec::new();
     let mut power = Vec::new();
-    for k in 0..n {
-        let t = node_times[k] + 0.01;
+    for &t_k in &node_times[..n] {
+        let t = t_k + 0.01;
         let tau = [
             150.0 * (std::f64::consts::PI * t / t1).sin() * f64::from(t < t1),
             -80.0 * (3.0 * t).sin(),
             120.0 * t * t,
             -184.0 * t.powi(3),
-        ];
+        ]
+        .map(|v| gain * v);
         let qdot = [
             2.0 * (5.0 * t).cos(),
             -3.0 * t,
@@ -355,8 +355,8 @@ fn joint_series(label: &str, t1: f64, spine: bool) -> JointSeries {
 fn energy_panels_draw_torque_magnitude_and_power_with_events() {
     let dir = out_dir("energy");
     let series = [
-        joint_series("rigid", 0.5, false),
-        joint_series("hybrid", 0.5, true),
+        joint_series("rigid", 0.5, false, 1.0),
+        joint_series("hybrid", 0.5, true, 0.8),
     ];
     let stem = dir.join("fig2_energy");
     let files = energy(&stem, &series).unwrap();
@@ -376,7 +376,7 @@ fn energy_panels_draw_torque_magnitude_and_power_with_events() {
             "{t} missing from {texts:?}"
         );
     }
-    check_png(&files.png, (1400, 1300));
+    check_png(&files.png, (1400, 1340));
 
     let (header, rows) = read_csv(&files.csv);
     assert_eq!(
@@ -431,7 +431,7 @@ fn convergence_plot_shows_objective_and_log_infeasibilities() {
     check_files(&files, &stem);
     let texts = check_svg(&files.svg, 20);
     for t in [
-        "hybrid, sample setup",
+        "hybrid, sample setup (shaded: restoration phase)",
         "inf_pr",
         "inf_du",
         "objective",
@@ -504,7 +504,7 @@ fn bad_input_and_unwritable_paths_are_clear_errors() {
     let e = jump_sequence(&dir.join("down"), &[s], &SequenceOptions::default()).unwrap_err();
     assert!(e.to_string().contains("does not leave the ground"), "{e}");
 
-    let mut j = joint_series("rigid", 0.5, false);
+    let mut j = joint_series("rigid", 0.5, false, 1.0);
     j.torque[3][2] = f64::NAN;
     let e = energy(&dir.join("nan"), &[j]).unwrap_err();
     assert!(e.to_string().contains("hind_hip on interval 3"), "{e}");

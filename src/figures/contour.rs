@@ -11,7 +11,7 @@ use plotters::prelude::*;
 
 use super::canvas::{write_figure, Area};
 use super::isolines::isolines;
-use super::style::{finite, increasing, label_font, note_font, tick, title_font};
+use super::style::{finite, increasing, label_font, tick, title_font};
 use super::table::{write_csv, Field};
 use super::{FigureError, FigureFiles};
 
@@ -167,7 +167,7 @@ fn cell_edges(v: &[f64]) -> Vec<f64> {
 /// About `target` round levels strictly inside `(lo, hi)`: multiples of 1, 2, 2.5 or 5 times a
 /// power of ten.
 pub(crate) fn nice_levels(lo: f64, hi: f64, target: usize) -> Vec<f64> {
-    if !(hi > lo) || !lo.is_finite() || !hi.is_finite() {
+    if !lo.is_finite() || !hi.is_finite() || hi <= lo {
         return Vec::new();
     }
     let raw = (hi - lo) / target.max(1) as f64;
@@ -207,7 +207,8 @@ fn draw_map(area: &Area, g: &Grid, optimum: Option<Optimum>) -> Result<(), Figur
 
     let mut title = format!("{} over the spring parameters", g.axis_title());
     if failed > 0 {
-        title.push_str(&format!(" ({failed} failed, x)"));
+        let s = if failed == 1 { "" } else { "s" };
+        title.push_str(&format!(": {failed} failed point{s} (\u{d7})"));
     }
     let area = area.titled(&title, title_font())?;
     let (map_area, bar_area) = area.split_horizontally(area.dim_in_pixel().0 as i32 - 100);
@@ -279,10 +280,20 @@ fn draw_map(area: &Area, g: &Grid, optimum: Option<Optimum>) -> Result<(), Figur
         chart.draw_series(std::iter::once(
             EmptyElement::at(at) + PathElement::new(outline, BLACK.stroke_width(1)),
         ))?;
-        let note = format!("k_s* = {} N/m, l_rest* = {} m", tick(o.k_s), tick(o.l_rest));
-        chart.draw_series(std::iter::once(
-            EmptyElement::at(at) + Text::new(note, (10, -20), note_font().color(&BLACK)),
+        // The optimum's values, boxed in the plot's upper-left corner.
+        let note = format!(
+            "\u{2605} k_s* = {} N/m, l_rest* = {} m",
+            tick(o.k_s),
+            tick(o.l_rest)
+        );
+        let plot = chart.plotting_area().strip_coord_spec();
+        let font = label_font().color(&BLACK);
+        let (w, h) = plot.estimate_text_size(&note, &font)?;
+        plot.draw(&Rectangle::new(
+            [(4, 4), (w as i32 + 14, h as i32 + 12)],
+            WHITE.mix(0.85).filled(),
         ))?;
+        plot.draw_text(&note, &font, (9, 8))?;
     }
 
     draw_colour_bar(&bar_area, c_lo, c_hi, &levels, g)

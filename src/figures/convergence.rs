@@ -76,8 +76,13 @@ pub fn convergence(
     points: &[ConvergencePoint],
 ) -> Result<FigureFiles, FigureError> {
     validate(points)?;
+    let title = if points.iter().any(|p| p.restoration) {
+        format!("{title} (shaded: restoration phase)")
+    } else {
+        title.to_string()
+    };
     let (svg, png) = write_figure(stem, (1000, 800), |root| {
-        let root = root.titled(title, title_font())?;
+        let root = root.titled(&title, title_font())?;
         let (top, bottom) = root.split_vertically(root.dim_in_pixel().1 as i32 / 2);
         draw_objective(&top, points)?;
         draw_infeasibility(&bottom, points)
@@ -135,8 +140,8 @@ fn draw_objective(area: &Area, points: &[ConvergencePoint]) -> Result<(), Figure
         .y_label_formatter(&|v| tick(*v))
         .label_style(label_font())
         .axis_desc_style(label_font())
-        .light_line_style(RGBColor(240, 240, 240))
-        .bold_line_style(RGBColor(215, 215, 215))
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(225, 225, 225))
         .draw()?;
     shade_restoration(&mut chart, points, (y_lo, y_hi))?;
     let c = series_color(0);
@@ -200,8 +205,8 @@ fn draw_infeasibility(area: &Area, points: &[ConvergencePoint]) -> Result<(), Fi
         .y_label_formatter(&|v| format!("{v:.0e}"))
         .label_style(label_font())
         .axis_desc_style(label_font())
-        .light_line_style(RGBColor(240, 240, 240))
-        .bold_line_style(RGBColor(215, 215, 215))
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(225, 225, 225))
         .draw()?;
     shade_restoration(&mut chart, points, (floor, top))?;
     let clamp = |v: f64| v.max(floor);

@@ -104,8 +104,10 @@ pub fn energy(stem: &Path, series: &[JointSeries]) -> Result<FigureFiles, Figure
         .map(|s| s.node_times[s.node_times.len() - 1])
         .fold(f64::NEG_INFINITY, f64::max);
 
-    let (svg, png) = write_figure(stem, (1400, 1300), |root| {
-        let panels = root.split_evenly((4, 2));
+    let (svg, png) = write_figure(stem, (1400, 1340), |root| {
+        let (head, body) = root.split_vertically(40);
+        draw_legend(&head, series)?;
+        let panels = body.split_evenly((4, 2));
         for j in 0..4 {
             draw_panel(&panels[2 * j], series, j, Quantity::Torque, (t_lo, t_hi))?;
             draw_panel(&panels[2 * j + 1], series, j, Quantity::Power, (t_lo, t_hi))?;
@@ -191,8 +193,8 @@ fn draw_panel(
         .y_label_formatter(&|v| tick(*v))
         .label_style(label_font())
         .axis_desc_style(label_font())
-        .light_line_style(RGBColor(240, 240, 240))
-        .bold_line_style(RGBColor(215, 215, 215))
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(225, 225, 225))
         .draw()?;
 
     if q == Quantity::Power && y_lo < 0.0 {
@@ -229,13 +231,25 @@ fn draw_panel(
             ))?;
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(180, 180, 180))
-        .label_font(note_font())
-        .draw()?;
+    Ok(())
+}
+
+/// One legend for the whole figure: each model's colour and name, and what the dashed lines
+/// are.
+fn draw_legend(area: &Area, series: &[JointSeries]) -> Result<(), FigureError> {
+    let font = title_font();
+    let mut x = 80;
+    for (m, s) in series.iter().enumerate() {
+        let colour = series_color(m);
+        area.draw(&PathElement::new(
+            vec![(x, 20), (x + 30, 20)],
+            colour.stroke_width(3),
+        ))?;
+        area.draw_text(&s.label, &font.color(&colour), (x + 38, 14))?;
+        x += 60 + area.estimate_text_size(&s.label, &font)?.0 as i32;
+    }
+    let note = "dashed lines: events, in their model's colour";
+    area.draw_text(note, &label_font().color(&BLACK), (x + 20, 17))?;
     Ok(())
 }
 

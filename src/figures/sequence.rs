@@ -15,7 +15,7 @@ use plotters::prelude::*;
 use plotters::coord::types::RangedCoordf64;
 
 use super::canvas::{write_figure, Area, Canvas};
-use super::style::{finite, label_font, note_font, series_color, tick, title_font, GROUND};
+use super::style::{finite, label_font, series_color, tick, title_font, GROUND};
 use super::table::{write_csv, Field};
 use super::{FigureError, FigureFiles};
 
@@ -411,8 +411,8 @@ fn draw_panel(
         .y_label_formatter(&|v| tick(*v))
         .label_style(label_font())
         .axis_desc_style(label_font())
-        .light_line_style(RGBColor(240, 240, 240))
-        .bold_line_style(RGBColor(215, 215, 215))
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(225, 225, 225))
         .draw()?;
 
     // Ground.
@@ -435,7 +435,7 @@ fn draw_panel(
         d.com_path.iter().map(|p| (p[0], p[1])),
         6,
         4,
-        BLACK.stroke_width(1).into(),
+        BLACK.stroke_width(1),
     ))?;
     let ends = [d.com_path[0], d.com_path[d.com_path.len() - 1]];
     chart.draw_series(
@@ -461,8 +461,8 @@ fn draw_panel(
         EmptyElement::at((0.5 * (xa + xb), za))
             + Text::new(
                 format!("D = {} m", tick(d.distance)),
-                (-40, -18),
-                note_font().color(&BLACK),
+                (-45, -20),
+                label_font().color(&BLACK),
             ),
     ))?;
     Ok(())
