@@ -246,7 +246,7 @@ struct Checker<'a> {
     params: Vec<Param>,
 }
 
-type Result2<T> = Result<T, ModelError>;
+type Checked<T> = Result<T, ModelError>;
 
 fn at<T>(s: &Spanned<T>) -> usize {
     s.span().start
@@ -257,7 +257,7 @@ impl Checker<'_> {
         self.source.error(offset, message)
     }
 
-    fn identifier(&self, name: &Name, what: &str) -> Result2<()> {
+    fn identifier(&self, name: &Name, what: &str) -> Checked<()> {
         let text = name.get_ref();
         let mut chars = text.chars();
         let ok = matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
@@ -280,7 +280,7 @@ impl Checker<'_> {
     }
 
     /// Register a symbol name, which must be unique across the model.
-    fn symbol(&mut self, name: &str, what: &str, offset: usize) -> Result2<()> {
+    fn symbol(&mut self, name: &str, what: &str, offset: usize) -> Checked<()> {
         if name
             .strip_prefix("w_")
             .is_some_and(|d| !d.is_empty() && d.chars().all(|c| c.is_ascii_digit()))
@@ -322,7 +322,7 @@ impl Checker<'_> {
             .map(|i| (i, self.params[i].dimension))
     }
 
-    fn param_ref(&self, name: &Name, expected: Dimension, what: &str) -> Result2<usize> {
+    fn param_ref(&self, name: &Name, expected: Dimension, what: &str) -> Checked<usize> {
         let offset = self.string_start(name);
         let (index, dim) = self.lookup_param(name.get_ref()).ok_or_else(|| {
             self.err(
@@ -351,7 +351,7 @@ impl Checker<'_> {
         text: &Spanned<FormulaText>,
         expected: Dimension,
         what: &str,
-    ) -> Result2<Formula> {
+    ) -> Checked<Formula> {
         let start = self.string_start(text);
         let lookup = |name: &str| self.lookup_param(name);
         let (formula, dim) = parse_formula(&text.get_ref().text, &lookup).map_err(|e| {
@@ -396,7 +396,7 @@ impl Checker<'_> {
         Ok(formula)
     }
 
-    fn vector(&self, v: &Spanned<Vec<Spanned<FormulaText>>>, what: &str) -> Result2<[Formula; 2]> {
+    fn vector(&self, v: &Spanned<Vec<Spanned<FormulaText>>>, what: &str) -> Checked<[Formula; 2]> {
         if v.get_ref().len() != 2 {
             return Err(self.err(
                 at(v),
@@ -412,7 +412,7 @@ impl Checker<'_> {
         ])
     }
 
-    fn unit_axis(&self, v: &Spanned<Vec<Spanned<f64>>>, what: &str) -> Result2<[i32; 2]> {
+    fn unit_axis(&self, v: &Spanned<Vec<Spanned<f64>>>, what: &str) -> Checked<[i32; 2]> {
         let values: Vec<f64> = v.get_ref().iter().map(|x| *x.get_ref()).collect();
         let axis = match values.as_slice() {
             [a, b] if [*a, *b] == [1.0, 0.0] => [1, 0],
@@ -429,7 +429,7 @@ impl Checker<'_> {
         Ok(axis)
     }
 
-    fn names_list(&mut self, list: &Spanned<Vec<Name>>, what: &str) -> Result2<Vec<String>> {
+    fn names_list(&mut self, list: &Spanned<Vec<Name>>, what: &str) -> Checked<Vec<String>> {
         let mut out = Vec::new();
         for name in list.get_ref() {
             self.identifier(name, what)?;
@@ -439,7 +439,7 @@ impl Checker<'_> {
         Ok(out)
     }
 
-    fn check(mut self, model_name: &str, raw: RawModel) -> Result2<Description> {
+    fn check(mut self, model_name: &str, raw: RawModel) -> Checked<Description> {
         // Parameters first: every formula refers to them.
         for (name, param) in &raw.parameters.get_ref().0 {
             self.identifier(name, "a parameter name")?;
@@ -559,7 +559,7 @@ impl Checker<'_> {
                     ),
                 ));
             }
-            let body_ref = |name: &Name, role: &str, allow_world: bool| -> Result2<Option<usize>> {
+            let body_ref = |name: &Name, role: &str, allow_world: bool| -> Checked<Option<usize>> {
                 if allow_world && name.get_ref() == "world" {
                     return Ok(None);
                 }
@@ -1008,9 +1008,9 @@ impl Checker<'_> {
         coordinates: &[String],
         driven: &[String],
         used: &mut HashMap<String, usize>,
-    ) -> Result2<JointType> {
+    ) -> Checked<JointType> {
         let joint = j.name.get_ref();
-        let mut claim = |name: &Name, allow_driven: bool| -> Result2<Coordinate> {
+        let mut claim = |name: &Name, allow_driven: bool| -> Checked<Coordinate> {
             let offset = self.string_start(name);
             let n = name.get_ref();
             let c = if let Some(i) = coordinates.iter().position(|c| c == n) {
@@ -1036,7 +1036,7 @@ impl Checker<'_> {
             }
             Ok(c)
         };
-        let forbid = |present: bool, key: &str, kind: &str| -> Result2<()> {
+        let forbid = |present: bool, key: &str, kind: &str| -> Checked<()> {
             if present {
                 Err(self.err(
                     at(&j.kind),
