@@ -263,6 +263,33 @@ fn jump_sequence_is_drawn_to_scale_with_the_flight_in_the_csv() {
         texts.iter().any(|t| t.contains(&annotated)),
         "{annotated} not in {texts:?}"
     );
+    // To scale: the tick labels "0" and "1" are as far apart on the x axis (centred labels)
+    // as on the z axis (right-aligned labels), in each panel.
+    let src = std::fs::read_to_string(&files.svg).unwrap();
+    let doc = roxmltree::Document::parse(&src).unwrap();
+    let tick = |label: &str, anchor: &str, coord: &str| -> Vec<f64> {
+        doc.descendants()
+            .filter(|n| n.tag_name().name() == "text")
+            .filter(|n| n.text().map(str::trim) == Some(label))
+            .filter(|n| n.attribute("text-anchor") == Some(anchor))
+            .map(|n| n.attribute(coord).unwrap().parse().unwrap())
+            .collect()
+    };
+    let (x0, x1) = (tick("0", "middle", "x"), tick("1", "middle", "x"));
+    let (z0, z1) = (tick("0", "end", "y"), tick("1", "end", "y"));
+    assert_eq!(
+        (x0.len(), x1.len(), z0.len(), z1.len()),
+        (2, 2, 2, 2),
+        "one of each per panel"
+    );
+    for p in 0..2 {
+        let (px_per_m_x, px_per_m_z) = (x1[p] - x0[p], z0[p] - z1[p]);
+        assert!(px_per_m_x > 100.0);
+        assert!(
+            (px_per_m_x - px_per_m_z).abs() <= 1.0,
+            "{px_per_m_x} vs {px_per_m_z} px/m"
+        );
+    }
     let img = image::open(&files.png).unwrap();
     check_png(&files.png, (img.width(), img.height()));
     assert_eq!(img.width(), 1400);

@@ -11,7 +11,9 @@ use plotters::prelude::*;
 
 use super::canvas::{write_figure, Area};
 use super::isolines::isolines;
-use super::style::{finite, increasing, label_font, tick, title_font};
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::style::{finite, increasing, label_font, note_font, tick, title_font};
 use super::table::{write_csv, Field};
 use super::{FigureError, FigureFiles};
 
@@ -246,13 +248,45 @@ fn draw_map(area: &Area, g: &Grid, optimum: Option<Optimum>) -> Result<(), Figur
     }
     chart.draw_series(cells)?;
 
+    // Iso-lines, each level labelled once, at the middle of its longest line (in pixels).
+    let mut labels = Vec::new();
     for &level in &levels {
-        for line in isolines(&g.k_s, &g.l_rest, &g.values, level) {
+        let lines = isolines(&g.k_s, &g.l_rest, &g.values, level);
+        let pixel_length = |line: &Vec<(f64, f64)>| -> f64 {
+            line.windows(2)
+                .map(|w| {
+                    let (a, b) = (chart.backend_coord(&w[0]), chart.backend_coord(&w[1]));
+                    f64::from(a.0 - b.0).hypot(f64::from(a.1 - b.1))
+                })
+                .sum()
+        };
+        if let Some(longest) = lines
+            .iter()
+            .max_by(|a, b| pixel_length(a).total_cmp(&pixel_length(b)))
+        {
+            if pixel_length(longest) > 60.0 {
+                labels.push((longest[longest.len() / 2], level));
+            }
+        }
+        for line in lines {
             chart.draw_series(std::iter::once(PathElement::new(
                 line,
                 BLACK.stroke_width(1),
             )))?;
         }
+    }
+    let label_style = note_font()
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Center, VPos::Center));
+    for (at, level) in labels {
+        let text = tick(level);
+        let (w, h) = map_area.estimate_text_size(&text, &label_style)?;
+        let (w, h) = (w as i32 / 2 + 2, h as i32 / 2 + 1);
+        chart.draw_series(std::iter::once(
+            EmptyElement::at(at)
+                + Rectangle::new([(-w, -h), (w, h)], WHITE.mix(0.8).filled())
+                + Text::new(text, (0, 0), label_style.clone()),
+        ))?;
     }
 
     let mut crosses = Vec::new();
