@@ -48,3 +48,22 @@ fn pendulum_200_steps() {
 fn pendulum_10_000_variables() {
     check(3400);
 }
+
+#[test]
+fn natural_ordering_and_adaptive_mu_solve_it_too() {
+    let p = Pendulum::new(300);
+    for settings in [
+        Settings {
+            kkt_ordering: solver::KktOrdering::Natural,
+            ..Settings::default()
+        },
+        Settings {
+            mu_strategy: solver::MuStrategy::Adaptive,
+            ..Settings::default()
+        },
+    ] {
+        let sol = Solver::new(settings.clone()).unwrap().solve(&p, None);
+        assert_eq!(sol.status, Status::Solved, "{settings:?}: {}", sol.message);
+        assert!(sol.stats.dual_infeasibility < 1e-6);
+    }
+}

@@ -58,6 +58,9 @@ fn infeasible_problem_reports_local_infeasibility() {
         .unwrap()
         .solve(&Infeasible, None);
     assert_eq!(sol.status, Status::LocalInfeasibility, "{}", sol.message);
+    // The log marks the restoration iterations.
+    assert!(sol.history.iter().any(|h| h.restoration));
+    assert!(sol.history.iter().any(|h| !h.restoration));
     // The point returned is the least-infeasible one: x = y = 1/√2 on the circle.
     let s = 0.5f64.sqrt();
     assert!(
