@@ -1,7 +1,8 @@
 //! An animated SVG of a jump: each model's stick figure moves through its takeoff frames and
 //! the ballistic flight to landing, in real time (slowed by a chosen factor), looping. SVG's
 //! own animation (SMIL `<animate>` on each polyline's `points`) plays in any browser with no
-//! script. One lane per model, stacked, to scale, the ground in red.
+//! script. One lane per model, stacked, to scale, the ground in red, the CoM's flight parabola
+//! dashed. The spine's spring is not drawn (the gap between the two torso halves shows it).
 //!
 //! The flight is sampled at the takeoff frames' mean time step, from [`Flight`].
 
@@ -158,7 +159,20 @@ pub fn animate_jump(
             svg,
             r#"<line x1="{gx0:.1}" y1="{gy:.1}" x2="{gx1:.1}" y2="{gy:.1}" stroke="rgb(220,30,30)" stroke-width="2"/>"#
         );
-        let d = Flight::new(seq.takeoff)?.distance();
+        let flight = Flight::new(seq.takeoff)?;
+        let d = flight.distance();
+        // The CoM's flight parabola, static and dashed.
+        let path: Vec<String> = (0..=40)
+            .map(|k| {
+                let (x, y) = px(flight.com_at(flight.duration() * k as f64 / 40.0), lane);
+                format!("{x:.1},{y:.1}")
+            })
+            .collect();
+        let _ = writeln!(
+            svg,
+            r#"<polyline points="{}" fill="none" stroke="black" stroke-width="1" stroke-dasharray="6 4"/>"#,
+            path.join(" ")
+        );
         let _ = writeln!(
             svg,
             r#"<text x="10" y="{:.1}" font-family="sans-serif" font-size="18" fill="{rgb}">{}: D = {:.3} m</text>"#,

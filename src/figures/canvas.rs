@@ -185,7 +185,8 @@ pub type Area<'a> = DrawingArea<Canvas<'a>, Shift>;
 
 /// Draws `draw` twice, into `<stem>.svg` and `<stem>.png`, both `size` pixels (width, height)
 /// on a white background, and returns the two paths (SVG first). The parent directory must
-/// exist. Nothing is left half-written on a drawing error other than what the error names.
+/// exist. The SVG is written first: if the PNG then fails, the error names the PNG's path and
+/// the SVG stays.
 pub fn write_figure<F>(
     stem: &Path,
     size: (u32, u32),
