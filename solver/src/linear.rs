@@ -6,10 +6,12 @@
 //! (numbers of positive, negative and zero eigenvalues), and solves with the factor.
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::lblt::factor::LbltParams;
 use faer::linalg::cholesky::ldlt::factor::{LdltParams, LdltRegularization};
+use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, SymbolicCholesky,
-    SymbolicCholeskyRaw, SymmetricOrdering,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, IntranodeLbltRef, LdltRef,
+    SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
 };
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
@@ -137,11 +139,64 @@ pub enum Variant {
 /// Sparse LDLᵀ without pivoting (faer), with a fill-reducing ordering. The inertia is read
 /// from the signs of `D`; by Sylvester's law of inertia it is the matrix's inertia whenever
 /// the factorization exists. Pivots below `1e-300` in magnitude count as singular.
+///
+/// When the unpivoted factorization meets a zero pivot (which the ordering can cause in a
+/// nonsingular indefinite matrix) it retries with faer's supernodal Bunch–Kaufman LBLᵀ, which
+/// pivots with 1×1 and 2×2 blocks inside each supernode; the inertia is then read from the
+/// blocks. Only if that also fails is the matrix reported singular.
 pub struct FaerLdlt {
     ordering: crate::KktOrdering,
     variant: Variant,
     state: Option<Analyzed>,
+    pivoted: Option<Pivoted>,
+    use_pivoted: bool,
     factored: bool,
+}
+
+struct Pivoted {
+    symbolic: SymbolicCholesky<usize>,
+    l_values: Vec<f64>,
+    subdiag: Vec<f64>,
+    perm_fwd: Vec<usize>,
+    perm_inv: Vec<usize>,
+    buffer: MemBuffer,
+}
+
+/// Inertia from a block diagonal given by `d` and the 2×2 couplings `subdiag`
+/// (`subdiag[j] != 0` couples `j` and `j + 1`). `None` if a block is singular or not finite.
+fn block_inertia(d: &[f64], subdiag: &[f64]) -> Option<Inertia> {
+    let mut inertia = Inertia::default();
+    let mut j = 0;
+    while j < d.len() {
+        if j + 1 < d.len() && subdiag[j] != 0.0 {
+            let (a, b, c) = (d[j], subdiag[j], d[j + 1]);
+            let det = a * c - b * b;
+            if !det.is_finite() || det == 0.0 {
+                return None;
+            }
+            if det < 0.0 {
+                inertia.positive += 1;
+                inertia.negative += 1;
+            } else if a + c > 0.0 {
+                inertia.positive += 2;
+            } else {
+                inertia.negative += 2;
+            }
+            j += 2;
+        } else {
+            let v = d[j];
+            if !v.is_finite() || v.abs() < 1e-300 {
+                return None;
+            }
+            if v > 0.0 {
+                inertia.positive += 1;
+            } else {
+                inertia.negative += 1;
+            }
+            j += 1;
+        }
+    }
+    Some(inertia)
 }
 
 struct Analyzed {
@@ -163,8 +218,100 @@ impl FaerLdlt {
             ordering,
             variant,
             state: None,
+            pivoted: None,
+            use_pivoted: false,
             factored: false,
         }
+    }
+
+    /// Supernodal diagonal of a factor.
+    fn supernodal_diagonal(
+        s: &faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky<usize>,
+        l_values: &[f64],
+    ) -> Vec<f64> {
+        let lref = faer::sparse::linalg::cholesky::supernodal::SupernodalLdltRef::new(s, l_values);
+        let mut d = Vec::with_capacity(s.ncols());
+        for k in 0..s.n_supernodes() {
+            let val = lref.supernode(k).val();
+            for j in 0..val.ncols() {
+                d.push(val[(j, j)]);
+            }
+        }
+        d
+    }
+
+    /// The pivoted fallback; `None` if it fails too.
+    fn factorize_pivoted(&mut self, values: &[f64]) -> Option<Inertia> {
+        let state = self.state.as_ref()?;
+        let n = state.pattern.dim;
+        if self.pivoted.is_none() {
+            let sym = SymbolicSparseColMatRef::new_checked(
+                n,
+                n,
+                &state.pattern.col_ptr,
+                None,
+                &state.pattern.row_idx,
+            );
+            let ordering = match self.ordering {
+                crate::KktOrdering::Amd => SymmetricOrdering::Amd,
+                crate::KktOrdering::Natural => SymmetricOrdering::Identity,
+            };
+            let symbolic = factorize_symbolic_cholesky(
+                sym,
+                Side::Upper,
+                ordering,
+                CholeskySymbolicParams {
+                    supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+                    ..Default::default()
+                },
+            )
+            .ok()?;
+            let req = StackReq::any_of(&[
+                symbolic.factorize_numeric_intranode_lblt_scratch::<f64>(
+                    Par::Seq,
+                    Spec::<LbltParams, f64>::default(),
+                ),
+                symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+            ]);
+            let buffer = MemBuffer::try_new(req).ok()?;
+            self.pivoted = Some(Pivoted {
+                l_values: vec![0.0; symbolic.len_val()],
+                subdiag: vec![0.0; n],
+                perm_fwd: vec![0; n],
+                perm_inv: vec![0; n],
+                symbolic,
+                buffer,
+            });
+        }
+        let pv = self.pivoted.as_mut()?;
+        let sym = SymbolicSparseColMatRef::new_checked(
+            n,
+            n,
+            &state.pattern.col_ptr,
+            None,
+            &state.pattern.row_idx,
+        );
+        let a = SparseColMatRef::new(sym, values);
+        let stack = MemStack::new(&mut pv.buffer);
+        let _ = pv.symbolic.factorize_numeric_intranode_lblt(
+            &mut pv.l_values,
+            &mut pv.subdiag,
+            &mut pv.perm_fwd,
+            &mut pv.perm_inv,
+            a,
+            Side::Upper,
+            Par::Seq,
+            stack,
+            Spec::<LbltParams, f64>::default(),
+        );
+        let SymbolicCholeskyRaw::Supernodal(s) = pv.symbolic.raw() else {
+            return None;
+        };
+        if pv.l_values.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let d = Self::supernodal_diagonal(s, &pv.l_values);
+        block_inertia(&d, &pv.subdiag)
     }
 
     /// The diagonal of `D` of the last factorization (in the permuted order).
@@ -174,21 +321,7 @@ impl FaerLdlt {
                 let cp = s.col_ptr();
                 (0..s.ncols()).map(|j| state.l_values[cp[j]]).collect()
             }
-            SymbolicCholeskyRaw::Supernodal(s) => {
-                let lref = faer::sparse::linalg::cholesky::supernodal::SupernodalLdltRef::new(
-                    s,
-                    &state.l_values,
-                );
-                let mut d = Vec::with_capacity(s.ncols());
-                for k in 0..s.n_supernodes() {
-                    let node = lref.supernode(k);
-                    let val = node.val();
-                    for j in 0..val.ncols() {
-                        d.push(val[(j, j)]);
-                    }
-                }
-                d
-            }
+            SymbolicCholeskyRaw::Supernodal(s) => Self::supernodal_diagonal(s, &state.l_values),
         }
     }
 }
@@ -233,6 +366,7 @@ impl LinearSolver for FaerLdlt {
             l_values,
             buffer,
         });
+        self.pivoted = None;
         self.factored = false;
         Ok(())
     }
@@ -271,26 +405,25 @@ impl LinearSolver for FaerLdlt {
             stack,
             Spec::<LdltParams, f64>::default(),
         );
-        if result.is_err() {
-            return Err(LinearSolverError::Singular);
-        }
-        let d = Self::diagonal(state);
-        let mut inertia = Inertia::default();
-        for v in d {
-            if !v.is_finite() {
-                return Err(LinearSolverError::Singular);
+        let unpivoted = if result.is_err() {
+            None
+        } else {
+            let d = Self::diagonal(state);
+            block_inertia(&d, &vec![0.0; d.len()])
+        };
+        let inertia = match unpivoted {
+            Some(inertia) => {
+                self.use_pivoted = false;
+                inertia
             }
-            if v.abs() < 1e-300 {
-                inertia.zero += 1;
-            } else if v > 0.0 {
-                inertia.positive += 1;
-            } else {
-                inertia.negative += 1;
-            }
-        }
-        if inertia.zero > 0 {
-            return Err(LinearSolverError::Singular);
-        }
+            None => match self.factorize_pivoted(values) {
+                Some(inertia) => {
+                    self.use_pivoted = true;
+                    inertia
+                }
+                None => return Err(LinearSolverError::Singular),
+            },
+        };
         self.factored = true;
         Ok(inertia)
     }
@@ -312,10 +445,20 @@ impl LinearSolver for FaerLdlt {
             });
         }
         let n = rhs.len();
-        let lref = LdltRef::new(&state.symbolic, &state.l_values);
-        let stack = MemStack::new(&mut state.buffer);
         let mat = MatMut::from_column_major_slice_mut(rhs, n, 1);
-        lref.solve_in_place_with_conj(Conj::No, mat, Par::Seq, stack);
+        match (&mut self.pivoted, self.use_pivoted) {
+            (Some(pv), true) => {
+                let perm = PermRef::new_checked(&pv.perm_fwd, &pv.perm_inv, n);
+                let lref = IntranodeLbltRef::new(&pv.symbolic, &pv.l_values, &pv.subdiag, perm);
+                let stack = MemStack::new(&mut pv.buffer);
+                lref.solve_in_place_with_conj(Conj::No, mat, Par::Seq, stack);
+            }
+            _ => {
+                let lref = LdltRef::new(&state.symbolic, &state.l_values);
+                let stack = MemStack::new(&mut state.buffer);
+                lref.solve_in_place_with_conj(Conj::No, mat, Par::Seq, stack);
+            }
+        }
         Ok(())
     }
 }
@@ -330,5 +473,30 @@ mod tests {
         assert_eq!(p.col_ptr, vec![0, 1, 3, 5]);
         assert_eq!(p.row_idx, vec![0, 0, 1, 0, 2]);
         assert_eq!(pos, vec![1, 1, 4, 3]);
+    }
+
+    /// `[[0, 1], [1, 0]]` has no LDLᵀ without pivoting; the pivoted fallback factorizes it
+    /// with one 2×2 block and reports one positive and one negative eigenvalue.
+    #[test]
+    fn zero_leading_pivot_uses_the_pivoted_fallback() {
+        let (p, pos) = SymmetricPattern::from_entries(2, &[(0, 0), (0, 1), (1, 1)]);
+        let mut values = vec![0.0; 3];
+        values[pos[1]] = 1.0;
+        let mut f = FaerLdlt::with_variant(crate::KktOrdering::Natural, Variant::Simplicial);
+        f.analyze(&p).unwrap();
+        assert_eq!(
+            f.factorize(&values).unwrap(),
+            Inertia {
+                positive: 1,
+                negative: 1,
+                zero: 0
+            }
+        );
+        let mut rhs = vec![2.0, 3.0];
+        f.solve(&mut rhs).unwrap();
+        assert!(
+            (rhs[0] - 3.0).abs() < 1e-14 && (rhs[1] - 2.0).abs() < 1e-14,
+            "{rhs:?}"
+        );
     }
 }
