@@ -543,3 +543,45 @@ fn bad_input_and_unwritable_paths_are_clear_errors() {
         other => panic!("expected an I/O error, got {other}"),
     }
 }
+
+#[test]
+fn degenerate_but_valid_inputs_still_draw() {
+    let dir = out_dir("degenerate");
+    // A constant 2 x 2 grid: no iso-line level inside, the colour bar still has a range.
+    let flat = Grid {
+        k_s: vec![100.0, 200.0],
+        l_rest: vec![0.7, 0.9],
+        values: vec![Some(4.5), Some(4.5), None, Some(4.5)],
+        label: "D".into(),
+        unit: "m".into(),
+    };
+    let f = contour_map(&dir.join("flat"), &flat, None).unwrap();
+    check_svg(&f.svg, 4);
+    assert_eq!(read_csv(&f.csv).1.len(), 4);
+
+    // One takeoff frame, one interval, one iteration.
+    let mut s = jump("rigid", false, 3.0);
+    s.frames.drain(..s.frames.len() - 1);
+    let f = jump_sequence(&dir.join("one_frame"), &[s], &SequenceOptions::default()).unwrap();
+    check_svg(&f.svg, 10);
+
+    let one = JointSeries {
+        label: "rigid".into(),
+        node_times: vec![0.0, 0.02],
+        torque: vec![[10.0, -5.0, 0.0, 1.0]],
+        power: vec![[0.0; 4]],
+        events: vec![],
+    };
+    let f = energy(&dir.join("one_interval"), &[one]).unwrap();
+    assert_eq!(read_csv(&f.csv).1.len(), 8);
+
+    let p = ConvergencePoint {
+        iter: 0,
+        objective: 0.0,
+        inf_pr: 0.0,
+        inf_du: 0.0,
+        restoration: false,
+    };
+    let f = convergence(&dir.join("one_iteration"), "start point only", &[p]).unwrap();
+    check_png(&f.png, (1000, 800));
+}
