@@ -17,7 +17,7 @@
 //! so identical input gives identical tokens.
 
 use crate::graph::{Graph, Node, NodeId, Rational, Symbol};
-use proc_macro2::{Ident, Literal, Span, TokenStream};
+use proc_macro2::{Delimiter, Group, Ident, Literal, Punct, Spacing, Span, TokenStream, TokenTree};
 use quote::quote;
 use std::collections::BTreeMap;
 
@@ -73,43 +73,62 @@ impl Emitted {
     }
 
     /// The expression without its sign, parenthesized to bind at least as tightly as `need`.
-    fn magnitude(&self, need: Prec) -> TokenStream {
-        wrap(self.ts.clone(), self.prec, need)
+    fn magnitude(self, need: Prec) -> TokenStream {
+        wrap(self.ts, self.prec, need)
     }
 
     /// The expression with its sign, parenthesized to bind at least as tightly as `need`.
-    fn value(&self, need: Prec) -> TokenStream {
+    fn value(self, need: Prec) -> TokenStream {
         if !self.neg {
             return self.magnitude(need);
         }
         // `-a * b` parses as `(-a) * b`, which is exactly `-(a * b)` in IEEE arithmetic.
-        let inner = &self.ts;
-        let (ts, prec) = match self.prec {
-            Prec::Add => (quote!(-(#inner)), Prec::Unary),
-            Prec::Mul => (quote!(-#inner), Prec::Mul),
-            _ => (quote!(-#inner), Prec::Unary),
+        let (inner, prec) = match self.prec {
+            Prec::Add => (parenthesized(self.ts), Prec::Unary),
+            Prec::Mul => (self.ts, Prec::Mul),
+            _ => (self.ts, Prec::Unary),
         };
+        let mut ts = punct('-');
+        ts.extend(inner);
         wrap(ts, prec, need)
     }
 
     /// A method call `x.name(args)` (or `f64::name(x, args)` for a constant receiver).
-    fn method(&self, name: &str, args: TokenStream) -> Emitted {
+    fn method(self, name: &str, args: TokenStream) -> Emitted {
         let m = Ident::new(name, Span::call_site());
         let comma = if args.is_empty() { quote!() } else { quote!(,) };
-        let ts = if self.literal {
+        let literal = self.literal;
+        let ts = if literal {
             let x = self.value(Prec::Add);
             quote!(f64::#m(#x #comma #args))
         } else {
             let x = self.value(Prec::Atom);
             quote!(#x.#m(#args))
         };
-        Emitted::atom(ts, self.literal)
+        Emitted::atom(ts, literal)
     }
+}
+
+/// A single punctuation token.
+fn punct(c: char) -> TokenStream {
+    TokenStream::from(TokenTree::Punct(Punct::new(c, Spacing::Alone)))
+}
+
+/// `(ts)` without copying `ts`.
+fn parenthesized(ts: TokenStream) -> TokenStream {
+    TokenStream::from(TokenTree::Group(Group::new(Delimiter::Parenthesis, ts)))
+}
+
+/// `lhs op rhs`, appending in place (building long sums by re-quoting would copy the
+/// growing left side for every term).
+fn append(lhs: &mut TokenStream, op: char, rhs: TokenStream) {
+    lhs.extend(punct(op));
+    lhs.extend(rhs);
 }
 
 fn wrap(ts: TokenStream, prec: Prec, need: Prec) -> TokenStream {
     if prec < need {
-        quote!((#ts))
+        parenthesized(ts)
     } else {
         ts
     }
@@ -207,11 +226,11 @@ pub fn emit_kernel(
             let k = n_names;
             n_names += 1;
             let (sn, cn) = (ident("s", k), ident("c", k));
-            let call = x.method("sin_cos", quote!());
-            let call = call.ts;
+            let literal = x.literal;
+            let call = x.method("sin_cos", quote!()).ts;
             statements.push(quote!(let (#sn, #cn) = #call;));
-            exprs[s.0 as usize] = Some(Emitted::atom(quote!(#sn), x.literal));
-            exprs[c.0 as usize] = Some(Emitted::atom(quote!(#cn), x.literal));
+            exprs[s.0 as usize] = Some(Emitted::atom(quote!(#sn), literal));
+            exprs[c.0 as usize] = Some(Emitted::atom(quote!(#cn), literal));
             continue;
         }
         let e = build(graph, node, &mut exprs, &uses, bind)?;
@@ -219,9 +238,10 @@ pub fn emit_kernel(
             let k = n_names;
             n_names += 1;
             let name = ident("t", k);
+            let literal = e.literal;
             let v = e.value(Prec::Add);
             statements.push(quote!(let #name = #v;));
-            exprs[i] = Some(Emitted::atom(quote!(#name), e.literal));
+            exprs[i] = Some(Emitted::atom(quote!(#name), literal));
         } else {
             exprs[i] = Some(e);
         }
@@ -269,7 +289,8 @@ fn build(
         Node::Neg(a) => {
             let mut e = child(a);
             if e.prec == Prec::Add {
-                e = Emitted::atom(e.magnitude(Prec::Atom), e.literal);
+                let literal = e.literal;
+                e = Emitted::atom(e.magnitude(Prec::Atom), literal);
             }
             e.neg = !e.neg;
             e
@@ -282,12 +303,9 @@ fn build(
                 literal &= e.literal;
                 if k == 0 {
                     ts = e.value(Prec::Add);
-                } else if e.neg {
-                    let m = e.magnitude(Prec::Mul);
-                    ts = quote!(#ts - #m);
                 } else {
-                    let m = e.magnitude(Prec::Mul);
-                    ts = quote!(#ts + #m);
+                    let op = if e.neg { '-' } else { '+' };
+                    append(&mut ts, op, e.magnitude(Prec::Mul));
                 }
             }
             Emitted {
@@ -309,22 +327,31 @@ fn build(
             }
             // A unit constant factor (after taking its sign) multiplies by one: drop it.
             let is_one = |f: &NodeId| matches!(graph.node(*f), Node::Const(r) if r.numerator().abs() == 1 && r.denominator() == 1);
-            let keep: Vec<usize> = (0..parts.len()).filter(|&k| !is_one(&factors[k])).collect();
-            let keep = if keep.is_empty() { vec![0] } else { keep };
-            let mut ts = TokenStream::new();
-            for (j, &k) in keep.iter().enumerate() {
-                if j == 0 {
-                    ts = parts[k].magnitude(Prec::Mul);
-                } else {
-                    let m = parts[k].magnitude(Prec::Unary);
-                    ts = quote!(#ts * #m);
-                }
+            let mut kept: Vec<Emitted> = parts
+                .into_iter()
+                .zip(factors)
+                .filter(|(_, f)| !is_one(f))
+                .map(|(e, _)| e)
+                .collect();
+            if kept.is_empty() {
+                // Only unit constants: the product is the (signed) constant one.
+                return Ok(Emitted {
+                    ts: quote!(1.0),
+                    prec: Prec::Atom,
+                    neg,
+                    literal: true,
+                });
             }
-            let prec = if keep.len() == 1 {
-                parts[keep[0]].prec.max(Prec::Mul)
+            let prec = if kept.len() == 1 {
+                kept[0].prec.max(Prec::Mul)
             } else {
                 Prec::Mul
             };
+            let rest = kept.split_off(1);
+            let mut ts = kept.pop().expect("one kept factor").magnitude(Prec::Mul);
+            for e in rest {
+                append(&mut ts, '*', e.magnitude(Prec::Unary));
+            }
             Emitted {
                 ts,
                 prec,
@@ -334,13 +361,15 @@ fn build(
         }
         Node::Div(a, b) => {
             let (ea, eb) = (child(a), child(b));
-            let na = ea.magnitude(Prec::Mul);
-            let nb = eb.magnitude(Prec::Unary);
+            let neg = ea.neg ^ eb.neg;
+            let literal = ea.literal && eb.literal;
+            let mut ts = ea.magnitude(Prec::Mul);
+            append(&mut ts, '/', eb.magnitude(Prec::Unary));
             Emitted {
-                ts: quote!(#na / #nb),
+                ts,
                 prec: Prec::Mul,
-                neg: ea.neg ^ eb.neg,
-                literal: ea.literal && eb.literal,
+                neg,
+                literal,
             }
         }
         Node::Powi(a, n) => {
@@ -349,6 +378,8 @@ fn build(
                 0 => Emitted::atom(quote!(1.0), true),
                 1 => e,
                 2 | 3 => {
+                    // The base is a name or a leaf (forced above), so copying it is cheap.
+                    let (neg, literal) = (e.neg && *n == 3, e.literal);
                     let m = e.magnitude(Prec::Unary);
                     let ts = if *n == 2 {
                         quote!(#m * #m)
@@ -358,8 +389,8 @@ fn build(
                     Emitted {
                         ts,
                         prec: Prec::Mul,
-                        neg: e.neg && *n == 3,
-                        literal: e.literal,
+                        neg,
+                        literal,
                     }
                 }
                 -1 => e.method("recip", quote!()),

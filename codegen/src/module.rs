@@ -360,6 +360,7 @@ impl ModuleWriter<'_> {
         ));
         let mass = quote! {
             #m_doc
+            #[inline]
             pub fn mass_matrix(#q: &SVector<f64, N>, #p: &Params) -> SMatrix<f64, N, N> {
                 #(#st)*
                 SMatrix::from([#(#cols),*])
@@ -384,6 +385,7 @@ impl ModuleWriter<'_> {
         ));
         let bias = quote! {
             #b_doc
+            #[inline]
             pub fn bias(#q: &SVector<f64, N>, #qd: &SVector<f64, N>, #p: &Params) -> SVector<f64, N> {
                 #(#st)*
                 SVector::from([#(#outs),*])
@@ -401,6 +403,7 @@ impl ModuleWriter<'_> {
         ));
         let gravity = quote! {
             #g_doc
+            #[inline]
             pub fn gravity(#q: &SVector<f64, N>, #p: &Params) -> SVector<f64, N> {
                 #(#st)*
                 SVector::from([#(#outs),*])

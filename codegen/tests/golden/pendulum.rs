@@ -63,11 +63,13 @@ pub mod pendulum {
         }
     }
     /// Mass matrix `M(Q)` (kg, kg m, kg m^2 by coordinate pair), `Q = [s, phi]`: the Hessian of the kinetic energy in `Qd`. Symmetric positive definite.
+    #[inline]
     pub fn mass_matrix(q: &SVector<f64, N>, p: &Params) -> SMatrix<f64, N, N> {
         let t0 = p.m * p.l * q[1].cos();
         SMatrix::from([[p.m_c + p.m, t0], [t0, p.I + p.m * (p.l * p.l)]])
     }
     /// Bias `b(Q, Qd) = Mdot Qd - dT/dQ` (generalized forces: N, N m), `Q = [s, phi]`, velocities `Qd` in the same order (m/s, rad/s).
+    #[inline]
     pub fn bias(
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
@@ -76,6 +78,7 @@ pub mod pendulum {
         SVector::from([-p.m * p.l * q[1].sin() * (qd[1] * qd[1]), 0.0])
     }
     /// Gravity term `g(Q) = dV_gravity/dQ` (N, N m), `Q = [s, phi]`; gravity along `-z`.
+    #[inline]
     pub fn gravity(q: &SVector<f64, N>, p: &Params) -> SVector<f64, N> {
         SVector::from([0.0, p.m * p.l * p.g * q[1].sin()])
     }
