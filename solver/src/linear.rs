@@ -386,6 +386,15 @@ impl LinearSolver for FaerLdlt {
         if values.iter().any(|v| !v.is_finite()) {
             return Err(LinearSolverError::Singular);
         }
+        // Once the pivoted factorization was needed, start with it (the pattern of zero
+        // pivots rarely changes between iterations); fall back to the unpivoted one.
+        if self.use_pivoted {
+            if let Some(inertia) = self.factorize_pivoted(values) {
+                self.factored = true;
+                return Ok(inertia);
+            }
+        }
+        let state = self.state.as_mut().expect("checked above");
         let n = state.pattern.dim;
         let sym = SymbolicSparseColMatRef::new_checked(
             n,
