@@ -330,3 +330,76 @@ fn max_iterations_and_settings_validation() {
     })
     .is_err());
 }
+
+/// Every variable fixed: nothing to iterate on; the point is reported with its multipliers.
+struct AllFixed {
+    with_row: bool,
+}
+impl Problem for AllFixed {
+    fn num_variables(&self) -> usize {
+        2
+    }
+    fn num_constraints(&self) -> usize {
+        usize::from(self.with_row)
+    }
+    fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+        l.copy_from_slice(&[1.0, 2.0]);
+        u.copy_from_slice(&[1.0, 2.0]);
+    }
+    fn constraint_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+        if self.with_row {
+            l[0] = 0.0;
+            u[0] = 10.0;
+        }
+    }
+    fn initial_point(&self, x: &mut [f64]) {
+        x.copy_from_slice(&[0.0, 0.0]);
+    }
+    fn objective(&self, x: &[f64]) -> EvalResult<f64> {
+        Ok(x[0] * x[0] + 3.0 * x[1])
+    }
+    fn gradient(&self, x: &[f64], g: &mut [f64]) -> EvalResult {
+        g[0] = 2.0 * x[0];
+        g[1] = 3.0;
+        Ok(())
+    }
+    fn constraints(&self, x: &[f64], c: &mut [f64]) -> EvalResult {
+        if self.with_row {
+            c[0] = x[0] + x[1];
+        }
+        Ok(())
+    }
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        if self.with_row {
+            vec![(0, 0), (0, 1)]
+        } else {
+            vec![]
+        }
+    }
+    fn jacobian_values(&self, _x: &[f64], v: &mut [f64]) -> EvalResult {
+        v.fill(1.0);
+        Ok(())
+    }
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        vec![(0, 0)]
+    }
+    fn hessian_values(&self, _x: &[f64], s: f64, _l: &[f64], v: &mut [f64]) -> EvalResult {
+        v[0] = 2.0 * s;
+        Ok(())
+    }
+}
+
+#[test]
+fn all_variables_fixed() {
+    for with_row in [true, false] {
+        let sol = Solver::new(Settings::default())
+            .unwrap()
+            .solve(&AllFixed { with_row }, None);
+        assert_eq!(sol.status, Status::Solved, "{}", sol.message);
+        assert_eq!(sol.x, vec![1.0, 2.0]);
+        assert!((sol.objective - 7.0).abs() < 1e-12);
+        // The constraint is inactive, so the multipliers of the fixed variables are the gradient.
+        assert!(sol.lambda.iter().all(|l| l.abs() < 1e-6));
+        assert!((sol.z_lower[0] - 2.0).abs() < 1e-6 && (sol.z_lower[1] - 3.0).abs() < 1e-6);
+    }
+}
