@@ -287,7 +287,7 @@ impl ModuleWriter<'_> {
             .map(|p| {
                 let unit = if p.unit.is_empty() { "1" } else { &p.unit };
                 doc_attrs(&format!(
-                    "{} [{unit}] (model file default: {})",
+                    "{}, in `{unit}` (model file default: {}).",
                     p.doc, p.default
                 ))
             })
@@ -426,7 +426,7 @@ impl ModuleWriter<'_> {
             .iter()
             .map(|b| {
                 let els: Vec<&str> = b.elements.iter().map(|(n, _)| n.as_str()).collect();
-                format!("`{}` = [{}]", b.name, els.join(", "))
+                format!("`{} = [{}]`", b.name, els.join(", "))
             })
             .collect::<Vec<_>>()
             .join(", then ");
@@ -449,7 +449,7 @@ impl ModuleWriter<'_> {
         let (st, outs) = (&k.statements, &k.outputs);
         let (x, p) = (b.arg("x"), b.arg("p"));
         let doc = doc_attrs(&format!(
-            "{}\n\n{args_doc} Outputs: [{outputs}]. Parameters not in `x` come from `p`.",
+            "{}\n\n{args_doc} Outputs: `[{outputs}]`. Parameters not in `x` come from `p`.",
             f.doc
         ));
         let eval = quote! {

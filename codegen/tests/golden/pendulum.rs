@@ -15,17 +15,17 @@ pub mod pendulum {
     #[allow(non_snake_case)]
     #[derive(Debug, Clone, Copy, PartialEq)]
     pub struct Params {
-        /// slider mass [kg] (model file default: 2)
+        /// slider mass, in `kg` (model file default: 2).
         pub m_c: f64,
-        /// slider inertia about its CoM [kg m^2] (model file default: 0.01)
+        /// slider inertia about its CoM, in `kg m^2` (model file default: 0.01).
         pub I_c: f64,
-        /// bob mass [kg] (model file default: 1.5)
+        /// bob mass, in `kg` (model file default: 1.5).
         pub m: f64,
-        /// bob inertia about its CoM [kg m^2] (model file default: 0.02)
+        /// bob inertia about its CoM, in `kg m^2` (model file default: 0.02).
         pub I: f64,
-        /// rod length, pivot to bob CoM [m] (model file default: 0.5)
+        /// rod length, pivot to bob CoM, in `m` (model file default: 0.5).
         pub l: f64,
-        /// gravitational acceleration, along -z [m/s^2] (model file default: 9.81)
+        /// gravitational acceleration, along -z, in `m/s^2` (model file default: 9.81).
         pub g: f64,
     }
     impl Default for Params {
@@ -84,7 +84,7 @@ pub mod pendulum {
     }
     /// Inverse-dynamics residual M(Q) Qdd + b(Q, Qd) + g(Q) - S^T tau - J_c^T F - S F_s (N or N m per coordinate).
     ///
-    /// Argument `x` (6 entries) is the concatenation of the blocks `Q` = [s, phi], then `Qd` = [s_dot, phi_dot], then `Qdd` = [s_ddot, phi_ddot]. Outputs: [s, phi]. Parameters not in `x` come from `p`.
+    /// Argument `x` (6 entries) is the concatenation of the blocks `Q = [s, phi]`, then `Qd = [s_dot, phi_dot]`, then `Qdd = [s_ddot, phi_ddot]`. Outputs: `[s, phi]`. Parameters not in `x` come from `p`.
     pub fn dynamics(x: &SVector<f64, 6>, p: &Params) -> SVector<f64, 2> {
         let (s0, c0) = x[1].sin_cos();
         SVector::from([
@@ -94,7 +94,7 @@ pub mod pendulum {
                 + x[5] * p.I,
         ])
     }
-    /// Structural nonzeros of `d dynamics/d x`, in the order of `INFO.functions[0].jacobian` (`(output row, argument column)` pairs). Argument `x` (6 entries) is the concatenation of the blocks `Q` = [s, phi], then `Qd` = [s_dot, phi_dot], then `Qdd` = [s_ddot, phi_ddot].
+    /// Structural nonzeros of `d dynamics/d x`, in the order of `INFO.functions[0].jacobian` (`(output row, argument column)` pairs). Argument `x` (6 entries) is the concatenation of the blocks `Q = [s, phi]`, then `Qd = [s_dot, phi_dot]`, then `Qdd = [s_ddot, phi_ddot]`.
     pub fn dynamics_jacobian(x: &SVector<f64, 6>, p: &Params) -> SVector<f64, 7> {
         let (s0, c0) = x[1].sin_cos();
         let t1 = p.m * p.l * c0;
@@ -108,7 +108,7 @@ pub mod pendulum {
             p.I + p.m * (p.l * p.l),
         ])
     }
-    /// Lower triangle of `sum_i w[i] d2 dynamics_i/d x2` (one weight per output), structural nonzeros in the order of `INFO.functions[0].hessian` (`row >= col`). Argument `x` (6 entries) is the concatenation of the blocks `Q` = [s, phi], then `Qd` = [s_dot, phi_dot], then `Qdd` = [s_ddot, phi_ddot].
+    /// Lower triangle of `sum_i w[i] d2 dynamics_i/d x2` (one weight per output), structural nonzeros in the order of `INFO.functions[0].hessian` (`row >= col`). Argument `x` (6 entries) is the concatenation of the blocks `Q = [s, phi]`, then `Qd = [s_dot, phi_dot]`, then `Qdd = [s_ddot, phi_ddot]`.
     pub fn dynamics_hessian(
         x: &SVector<f64, 6>,
         p: &Params,
@@ -126,17 +126,17 @@ pub mod pendulum {
     }
     /// World positions (x, z) of the model's points, in m.
     ///
-    /// Argument `x` (2 entries) is the concatenation of the blocks `Q` = [s, phi]. Outputs: [bob_x, bob_z]. Parameters not in `x` come from `p`.
+    /// Argument `x` (2 entries) is the concatenation of the blocks `Q = [s, phi]`. Outputs: `[bob_x, bob_z]`. Parameters not in `x` come from `p`.
     pub fn points(x: &SVector<f64, 2>, p: &Params) -> SVector<f64, 2> {
         let (s0, c0) = x[1].sin_cos();
         SVector::from([x[0] + p.l * s0, -p.l * c0])
     }
-    /// Structural nonzeros of `d points/d x`, in the order of `INFO.functions[1].jacobian` (`(output row, argument column)` pairs). Argument `x` (2 entries) is the concatenation of the blocks `Q` = [s, phi].
+    /// Structural nonzeros of `d points/d x`, in the order of `INFO.functions[1].jacobian` (`(output row, argument column)` pairs). Argument `x` (2 entries) is the concatenation of the blocks `Q = [s, phi]`.
     pub fn points_jacobian(x: &SVector<f64, 2>, p: &Params) -> SVector<f64, 3> {
         let (s0, c0) = x[1].sin_cos();
         SVector::from([1.0, p.l * c0, p.l * s0])
     }
-    /// Lower triangle of `sum_i w[i] d2 points_i/d x2` (one weight per output), structural nonzeros in the order of `INFO.functions[1].hessian` (`row >= col`). Argument `x` (2 entries) is the concatenation of the blocks `Q` = [s, phi].
+    /// Lower triangle of `sum_i w[i] d2 points_i/d x2` (one weight per output), structural nonzeros in the order of `INFO.functions[1].hessian` (`row >= col`). Argument `x` (2 entries) is the concatenation of the blocks `Q = [s, phi]`.
     pub fn points_hessian(
         x: &SVector<f64, 2>,
         p: &Params,
@@ -147,7 +147,7 @@ pub mod pendulum {
     }
     /// [kinetic energy, gravity potential, spine spring potential] (J); the spring potential is k (c - rest)^2 / 2, zero without a spine.
     ///
-    /// Argument `x` (4 entries) is the concatenation of the blocks `Q` = [s, phi], then `Qd` = [s_dot, phi_dot]. Outputs: [kinetic, gravity, spring]. Parameters not in `x` come from `p`.
+    /// Argument `x` (4 entries) is the concatenation of the blocks `Q = [s, phi]`, then `Qd = [s_dot, phi_dot]`. Outputs: `[kinetic, gravity, spring]`. Parameters not in `x` come from `p`.
     pub fn energy(x: &SVector<f64, 4>, p: &Params) -> SVector<f64, 3> {
         let t0 = x[1].cos();
         let t1 = x[3] * x[3];
@@ -159,7 +159,7 @@ pub mod pendulum {
             0.0,
         ])
     }
-    /// Structural nonzeros of `d energy/d x`, in the order of `INFO.functions[2].jacobian` (`(output row, argument column)` pairs). Argument `x` (4 entries) is the concatenation of the blocks `Q` = [s, phi], then `Qd` = [s_dot, phi_dot].
+    /// Structural nonzeros of `d energy/d x`, in the order of `INFO.functions[2].jacobian` (`(output row, argument column)` pairs). Argument `x` (4 entries) is the concatenation of the blocks `Q = [s, phi]`, then `Qd = [s_dot, phi_dot]`.
     pub fn energy_jacobian(x: &SVector<f64, 4>, p: &Params) -> SVector<f64, 4> {
         let (s0, c0) = x[1].sin_cos();
         SVector::from([
@@ -169,7 +169,7 @@ pub mod pendulum {
             p.m * p.l * p.g * s0,
         ])
     }
-    /// Lower triangle of `sum_i w[i] d2 energy_i/d x2` (one weight per output), structural nonzeros in the order of `INFO.functions[2].hessian` (`row >= col`). Argument `x` (4 entries) is the concatenation of the blocks `Q` = [s, phi], then `Qd` = [s_dot, phi_dot].
+    /// Lower triangle of `sum_i w[i] d2 energy_i/d x2` (one weight per output), structural nonzeros in the order of `INFO.functions[2].hessian` (`row >= col`). Argument `x` (4 entries) is the concatenation of the blocks `Q = [s, phi]`, then `Qd = [s_dot, phi_dot]`.
     pub fn energy_hessian(
         x: &SVector<f64, 4>,
         p: &Params,
