@@ -632,6 +632,17 @@ impl ModuleWriter<'_> {
             s.name
         ));
         let params_of = quote!(let p = Params::from_slice(params).expect(#bad_params););
+        // A model without functions reads no parameters in the dispatching methods.
+        let dispatch_params = if count == 0 {
+            quote!(let _ = (params, args, out);)
+        } else {
+            params_of.clone()
+        };
+        let dispatch_params_h = if count == 0 {
+            quote!(let _ = (params, args, weights, out);)
+        } else {
+            params_of.clone()
+        };
         let fallback = quote!(_ => panic!(#bad_fn, function),);
         quote! {
             #doc
@@ -644,7 +655,7 @@ impl ModuleWriter<'_> {
                 }
 
                 fn eval(&self, function: usize, args: &[f64], params: &[f64], out: &mut [f64]) {
-                    #params_of
+                    #dispatch_params
                     match function {
                         #ea
                         #fallback
@@ -652,7 +663,7 @@ impl ModuleWriter<'_> {
                 }
 
                 fn jacobian(&self, function: usize, args: &[f64], params: &[f64], out: &mut [f64]) {
-                    #params_of
+                    #dispatch_params
                     match function {
                         #ja
                         #fallback
@@ -660,7 +671,7 @@ impl ModuleWriter<'_> {
                 }
 
                 fn hessian(&self, function: usize, args: &[f64], params: &[f64], weights: &[f64], out: &mut [f64]) {
-                    #params_of
+                    #dispatch_params_h
                     match function {
                         #ha
                         #fallback

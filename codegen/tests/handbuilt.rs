@@ -193,3 +193,15 @@ fn bad_specs_give_clear_errors() {
     let e = generate_module(&s, "").unwrap_err().to_string();
     assert!(e.contains("is not an argument, weight or parameter"), "{e}");
 }
+
+#[test]
+fn a_model_without_functions_still_generates() {
+    let mut s = cart_pole();
+    s.functions.clear();
+    let code = generate_module(&s, "").unwrap();
+    assert!(
+        code.contains("let _ = (params, args, weights, out);"),
+        "{code}"
+    );
+    syn::parse_file(&code).unwrap();
+}
