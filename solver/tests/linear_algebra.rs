@@ -147,3 +147,68 @@ fn singular_matrix_is_reported() {
     let mut rhs = vec![1.0, 1.0];
     assert!(ldlt.solve(&mut rhs).is_err());
 }
+
+/// `[[H, Jᵀ], [J, −δ_c I]]` with `H = diag(0, …, 0, 1, …, 1)` singular but positive definite on
+/// the null space of `J = [I, B]`: for δ_c = 0 the matrix is nonsingular with inertia
+/// `(n, m, 0)`, but the unpivoted LDLᵀ meets zero pivots. The factorization must then either
+/// find the right inertia (the pivoted fallback, which pivots only inside supernodes) or report
+/// `Singular` — never a wrong inertia; with the δ_w = 1e-4 that the inertia correction tries
+/// next, the inertia must be right.
+#[test]
+fn singular_hessian_block_with_full_rank_jacobian() {
+    let mut rng = StdRng::seed_from_u64(5);
+    let m = 40;
+    let n = 2 * m;
+    let mut entries = Vec::new();
+    let mut vals = Vec::new();
+    for i in 0..n {
+        entries.push((i, i));
+        vals.push(if i < m { 0.0 } else { 1.0 });
+    }
+    for r in 0..m {
+        entries.push((r, n + r));
+        vals.push(1.0);
+        for c in [m + r, m + (r + 1) % m] {
+            entries.push((c, n + r));
+            vals.push(rng.random_range(-1.0..1.0));
+        }
+    }
+    let (pattern, pos) = SymmetricPattern::from_entries(n + m, &entries);
+    let mut values = vec![0.0; pattern.nnz()];
+    for (k, v) in vals.iter().enumerate() {
+        values[pos[k]] += v;
+    }
+    let expected = Inertia {
+        positive: n,
+        negative: m,
+        zero: 0,
+    };
+    for ordering in [KktOrdering::Amd, KktOrdering::Natural] {
+        let mut ldlt = FaerLdlt::new(ordering);
+        ldlt.analyze(&pattern).unwrap();
+        match ldlt.factorize(&values) {
+            Ok(inertia) => assert_eq!(inertia, expected, "{ordering:?}"),
+            Err(e) => assert_eq!(e, LinearSolverError::Singular, "{ordering:?}"),
+        }
+        let mut regularized = values.clone();
+        for i in 0..n {
+            regularized[pattern.position(i, i).unwrap()] += 1e-4;
+        }
+        assert_eq!(
+            ldlt.factorize(&regularized).unwrap(),
+            expected,
+            "{ordering:?}"
+        );
+        let b: Vec<f64> = (0..n + m).map(|i| (i % 7) as f64 - 3.0).collect();
+        let mut x = b.clone();
+        ldlt.solve(&mut x).unwrap();
+        let mut ax = vec![0.0; n + m];
+        pattern.multiply(&regularized, &x, &mut ax);
+        let err = ax
+            .iter()
+            .zip(&b)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-6, "{ordering:?}: residual {err}");
+    }
+}
