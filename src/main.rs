@@ -31,6 +31,73 @@ enum Commands {
     Paper(PaperArgs),
     /// Time the sample setup from the static guess (rigid and hybrid).
     Bench(BenchArgs),
+    /// Solve the hybrid jump over a grid of fixed springs (k_s, l_rest); resumable,
+    /// shardable (`--shard I/N`, then `spinejump sweep merge DIR...`).
+    Sweep(SweepArgs),
+    /// Draw a run directory's figures into RUN_DIR/figures/.
+    Plot(PlotArgs),
+}
+
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    cmd: Option<SweepCommand>,
+    /// Stiffness axis `start:stop:count` (N/m, both ends included), e.g. 50:240:20.
+    #[arg(long = "k", value_name = "START:STOP:COUNT")]
+    k: Option<String>,
+    /// Rest-length axis `start:stop:count` (m), e.g. 0.6:1.0:21.
+    #[arg(long = "lrest", value_name = "START:STOP:COUNT")]
+    lrest: Option<String>,
+    /// Model with a spine (default hybrid, or the configuration file's model).
+    #[arg(long)]
+    model: Option<String>,
+    #[command(flatten)]
+    run: RunArgs,
+    /// Starts of a point solved without a warm start (static guess, then random guesses).
+    #[arg(long, default_value_t = 3)]
+    starts: usize,
+    /// Seed of the random guesses.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Sweep directory (sweep.json, sweep.csv, figures/); rerunning resumes it.
+    #[arg(long, value_name = "DIR", default_value = "out/sweep")]
+    out: PathBuf,
+    /// Worker threads (default: every core).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Run only the I-th (0-based) of N interleaved slices of the grid.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// No warm starts: every point from its own starts (to compare iterations).
+    #[arg(long)]
+    cold: bool,
+    /// The co-optimized spring `K,L` to mark on the maps.
+    #[arg(long, value_name = "K,L")]
+    optimum: Option<String>,
+}
+
+#[derive(Debug, Subcommand)]
+enum SweepCommand {
+    /// Join shards' sweep directories into one sweep.csv (refuses mismatched sweeps).
+    Merge {
+        /// The shards' sweep directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long, value_name = "DIR", default_value = "out/sweep")]
+        out: PathBuf,
+        /// The co-optimized spring `K,L` to mark on the maps.
+        #[arg(long, value_name = "K,L")]
+        optimum: Option<String>,
+    },
+}
+
+#[derive(Debug, Args)]
+struct PlotArgs {
+    /// A run directory written by `spinejump jump`.
+    #[arg(value_name = "RUN_DIR")]
+    dir: PathBuf,
 }
 
 /// Run options shared by `jump`, `paper` and `bench`; each overrides the configuration file.
@@ -207,13 +274,85 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Commands::Jump(a) => jump(a),
         Commands::Paper(a) => paper(a),
         Commands::Bench(a) => bench(a),
+        Commands::Sweep(a) => sweep(a),
+        Commands::Plot(a) => plot(a),
     }
+}
+
+fn optimum(text: &Option<String>) -> Result<Option<spinejump::figures::Optimum>, ConfigError> {
+    text.as_deref()
+        .map(|s| {
+            parse_list::<2>("--optimum", s)
+                .map(|[k_s, l_rest]| spinejump::figures::Optimum { k_s, l_rest })
+        })
+        .transpose()
+}
+
+fn sweep(args: SweepArgs) -> Result<(), Box<dyn std::error::Error>> {
+    use spinejump::sweep::{self, Axis, Shard, SpringGrid, SweepError, SweepOptions};
+    if let Some(SweepCommand::Merge {
+        dirs,
+        out,
+        optimum: o,
+    }) = args.cmd
+    {
+        let report = sweep::merge(&dirs, &out, optimum(&o)?, true)?;
+        print!("{}", report.text());
+        println!("  merged into {}", out.display());
+        return Ok(());
+    }
+    let missing =
+        |flag: &str| SweepError::Usage(format!("sweep: {flag} START:STOP:COUNT is required"));
+    let grid = SpringGrid {
+        k_s: Axis::parse("--k", args.k.as_deref().ok_or_else(|| missing("--k"))?)?,
+        l_rest: Axis::parse(
+            "--lrest",
+            args.lrest.as_deref().ok_or_else(|| missing("--lrest"))?,
+        )?,
+    };
+    let mut base = configure(&args.run)?;
+    if args.run.config.is_none() {
+        base.model = "hybrid".into();
+    }
+    if let Some(m) = args.model {
+        base.model = m;
+    }
+    base.guess.starts = args.starts;
+    if let Some(s) = args.seed {
+        base.guess.seed = s;
+    }
+    let mut o = SweepOptions::new(base, grid, args.out.clone());
+    if let Some(j) = args.jobs {
+        o.jobs = j;
+    }
+    if let Some(s) = &args.shard {
+        o.shard = Shard::parse(s)?;
+    }
+    o.cold = args.cold;
+    o.optimum = optimum(&args.optimum)?;
+    o.progress = true;
+    let report = sweep::run(&o)?;
+    print!("{}", report.text());
+    println!("  results in {}", args.out.join("sweep.csv").display());
+    Ok(())
+}
+
+fn plot(args: PlotArgs) -> Result<(), Box<dyn std::error::Error>> {
+    let report = spinejump::plot::plot_run_dir(&args.dir)?;
+    print!("{}", report.text());
+    Ok(())
 }
 
 /// Bad input (configuration, flags, model name, posture) is a usage error; the rest failures.
 fn is_usage_error(err: &(dyn std::error::Error + 'static)) -> bool {
     use spinejump::JumpError;
     if err.downcast_ref::<ConfigError>().is_some() {
+        return true;
+    }
+    if let Some(e) = err.downcast_ref::<spinejump::sweep::SweepError>() {
+        return e.is_usage();
+    }
+    if err.downcast_ref::<spinejump::sweep::GridError>().is_some() {
         return true;
     }
     matches!(

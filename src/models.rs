@@ -2,9 +2,7 @@
 
 use generated::Model;
 
-/// Every generated model, sorted by name.
+/// Every generated model, sorted by name (`generated::all()`).
 pub fn all() -> &'static [&'static dyn Model] {
-    // LIMITATION (temporary): `generated::all()` lands with the code generator; until then no
-    // model is registered and `find_model` reports an empty list.
-    &[]
+    generated::all()
 }

@@ -11,7 +11,7 @@ use generated::{functions, Model};
 /// Errors of the posture computation.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PostureError {
-    #[error("initial posture unreachable: {0}")]
+    #[error("pose: initial posture unreachable: {0}")]
     Unreachable(String),
     #[error("model {model}: {what}")]
     Model { model: String, what: String },

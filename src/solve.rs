@@ -8,14 +8,33 @@ use crate::transcription::Jump;
 use rand::SeedableRng;
 use solver::{EvalResult, Problem, Settings, Solution, Solver, Status, WarmStart};
 
+/// Relative relaxation of the inequality bounds inside the solver. IPOPT's default 1e-8
+/// lets a torque row end at `184 (1 + 1e-8)`, i.e. 1.8e-6 N m over its bound, above the
+/// checker's 1e-6; 1e-10 keeps every returned point within 1e-6 of every bound.
+pub const BOUND_RELAX_FACTOR: f64 = 1e-10;
+
 /// The solver settings of a run (everything else at the solver's IPOPT-like defaults).
 pub fn settings(c: &SolverConfig) -> Settings {
     Settings {
+        bound_relax_factor: BOUND_RELAX_FACTOR,
         tol: c.tol,
         max_iter: c.max_iter,
         max_wall_time: c.max_wall_time,
         print_level: c.print_level,
         ..Settings::default()
+    }
+}
+
+/// Settings for a primal-dual warm start (IPOPT's usual warm-start recipe): take the
+/// multipliers, push the point only slightly into its bounds, start with a small barrier.
+pub fn warm_settings(c: &SolverConfig) -> Settings {
+    Settings {
+        warm_start_init_point: true,
+        warm_start_bound_push: 1e-9,
+        warm_start_bound_frac: 1e-9,
+        warm_start_mult_bound_push: 1e-9,
+        mu_init: 1e-6,
+        ..settings(c)
     }
 }
 
@@ -140,12 +159,19 @@ impl Jump {
     pub fn solve_all(&self) -> Result<Vec<StartResult>, JumpError> {
         let solver = Solver::new(settings(&self.config.solver))
             .map_err(|e| JumpError::Solver(e.to_string()))?;
+        let warm_solver = Solver::new(warm_settings(&self.config.solver))
+            .map_err(|e| JumpError::Solver(e.to_string()))?;
         let starts = self.starts()?;
         use rayon::prelude::*;
         Ok(starts
             .into_par_iter()
             .map(|(kind, x0, warm)| {
-                let solution = self.solve_from(&solver, &x0, warm.as_ref());
+                let s = if warm.is_some() {
+                    &warm_solver
+                } else {
+                    &solver
+                };
+                let solution = self.solve_from(s, &x0, warm.as_ref());
                 let distance = self.distance(&solution.x);
                 StartResult {
                     kind,
