@@ -22,11 +22,13 @@ pub mod guess;
 pub mod models;
 pub mod output;
 pub mod paper;
+pub mod plot;
 pub mod posture;
 pub mod reference;
 pub mod run;
 pub mod schedule;
 pub mod solve;
+pub mod sweep;
 pub mod trajectory;
 pub mod transcription;
 

@@ -1,0 +1,502 @@
+//! Solving the sweep's points on a pool of workers.
+//!
+//! Workers take the points in a snake through the grid (so consecutive points are
+//! neighbours). Each point first tries a primal-dual warm start from the nearest point solved
+//! so far (grid-index distance); where there is none, or the warm start does not solve, it runs
+//! the configuration's starts (the static guess, then random guesses) and keeps the best.
+//! Every finished point is appended to `sweep.csv` at once, so a stopped sweep resumes by
+//! skipping the rows already there.
+
+use super::grid::{Point, Shard, SpringGrid};
+use super::store::{self, Baseline, Header, Method, Row, RowWriter};
+use super::SweepError;
+use crate::config::{RunConfig, SpringMode};
+use crate::figures::{FigureFiles, Optimum};
+use crate::solve::{best, warm_settings, StartKind, StartResult};
+use crate::transcription::Jump;
+use solver::{Solver, WarmStart};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+/// Largest constraint violation (checker, unscaled units) of a point that counts as a valid
+/// jump: the tolerance of the project's checker tests. The hybrid NLP often ends at the
+/// solver's iteration limit with a feasible, slowly improving iterate; such a point is kept
+/// (and serves as a warm start) when it is feasible.
+pub const FEASIBLE_TOL: f64 = 1e-6;
+
+/// What to sweep and how.
+#[derive(Debug, Clone)]
+pub struct SweepOptions {
+    /// The configuration every point shares (its model must have a spine); each point fixes
+    /// the spring to its grid values. `guess.starts` is the number of starts of a point
+    /// solved without a warm start.
+    pub base: RunConfig,
+    pub grid: SpringGrid,
+    pub shard: Shard,
+    /// The sweep directory (`sweep.json`, `sweep.csv`, `figures/`).
+    pub out: PathBuf,
+    /// Worker threads (at least 1).
+    pub jobs: usize,
+    /// No warm starts (every point from the configuration's starts), to measure what warm
+    /// starts save.
+    pub cold: bool,
+    /// The model of the rigid baseline for `B` (default `rigid`).
+    pub rigid_model: String,
+    /// The co-optimized spring, marked on the maps if known.
+    pub optimum: Option<Optimum>,
+    /// Draw the progress bar on stderr (when it is a terminal).
+    pub progress: bool,
+    /// Draw the contour maps into `out/figures/` at the end.
+    pub figures: bool,
+}
+
+impl SweepOptions {
+    /// Options for `grid` over `base` with the defaults: whole grid, both cores, warm starts,
+    /// rigid baseline `rigid`, maps drawn, no progress bar.
+    pub fn new(base: RunConfig, grid: SpringGrid, out: PathBuf) -> SweepOptions {
+        SweepOptions {
+            base,
+            grid,
+            shard: Shard::ALL,
+            out,
+            jobs: std::thread::available_parallelism().map_or(2, |n| n.get()),
+            cold: false,
+            rigid_model: "rigid".into(),
+            optimum: None,
+            progress: false,
+            figures: true,
+        }
+    }
+}
+
+/// What a sweep did.
+#[derive(Debug, Clone)]
+pub struct SweepReport {
+    pub header: Header,
+    /// Every finished row of this directory (earlier runs' and this one's), by point index.
+    pub rows: Vec<Row>,
+    /// Points solved by this invocation (the others were already in `sweep.csv`).
+    pub solved_now: usize,
+    /// The maps drawn (empty if not asked for or nothing could be drawn), and why not.
+    pub figures: Vec<FigureFiles>,
+    pub figure_note: Option<String>,
+}
+
+impl SweepReport {
+    /// Mean iterations of the accepted start over the rows whose accepted start was (`true`)
+    /// or was not (`false`) a warm start; `None` without such rows.
+    pub fn mean_iterations(&self, warm: bool) -> Option<f64> {
+        let v: Vec<usize> = self
+            .rows
+            .iter()
+            .filter(|r| r.warm_started == warm)
+            .map(|r| r.iterations)
+            .collect();
+        (!v.is_empty()).then(|| v.iter().sum::<usize>() as f64 / v.len() as f64)
+    }
+
+    /// A short text summary (stdout of `spinejump sweep`).
+    pub fn text(&self) -> String {
+        use std::fmt::Write as _;
+        let mut o = String::new();
+        let n = self.rows.len();
+        let solved = self.rows.iter().filter(|r| r.solved).count();
+        let feasible = self.rows.iter().filter(|r| r.feasible).count();
+        let warm = self.rows.iter().filter(|r| r.warm_started).count();
+        let _ = writeln!(
+            o,
+            "sweep: {n} of {} points of shard {}/{} done ({} this run), {solved} solved, {feasible} feasible, {} failed (infeasible)",
+            self.header.shard.indices(&self.header.grid).len(),
+            self.header.shard.index,
+            self.header.shard.count,
+            self.solved_now,
+            n - feasible
+        );
+        let r = &self.header.rigid;
+        let _ = writeln!(
+            o,
+            "  rigid baseline ({}): D = {:.4} m, {}",
+            r.model, r.d, r.status
+        );
+        let fmt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));
+        let _ = writeln!(
+            o,
+            "  iterations per point: warm {} ({warm} points), cold {} ({} points); total {} iterations in {:.1} s of solves",
+            fmt(self.mean_iterations(true)),
+            fmt(self.mean_iterations(false)),
+            n - warm,
+            self.rows.iter().map(|r| r.total_iterations).sum::<usize>(),
+            self.rows.iter().map(|r| r.seconds).sum::<f64>()
+        );
+        if let Some(b) = self
+            .rows
+            .iter()
+            .filter(|r| r.feasible && r.d.is_finite())
+            .max_by(|a, b| a.d.total_cmp(&b.d))
+        {
+            let _ = writeln!(
+                o,
+                "  farthest: D = {:.4} m at k_s = {} N/m, l_rest = {} m (B = {:.4} m/J, CVR = {:.2} %)",
+                b.d,
+                b.k_s,
+                b.l_rest,
+                b.b,
+                100.0 * b.cvr
+            );
+        }
+        for f in &self.figures {
+            let _ = writeln!(o, "  figure {}", f.svg.display());
+        }
+        if let Some(note) = &self.figure_note {
+            let _ = writeln!(o, "  no maps: {note}");
+        }
+        o
+    }
+}
+
+/// The configuration of one grid point.
+fn point_config(base: &RunConfig, p: &Point) -> RunConfig {
+    let mut c = base.clone();
+    c.spring.mode = SpringMode::Fixed;
+    c.spring.k_s = p.k_s;
+    c.spring.l_rest = p.l_rest;
+    c.guess.warm_start = None;
+    c
+}
+
+/// Check every point's spring against the model's spine before any solve: `k_s > 0`,
+/// `l_rest >= l_s,max` (or `spring.l_rest_min`) and the preload `k_s (l_rest - l_s,min)`
+/// within `spring.preload_max`.
+fn check_springs(base: &RunConfig, grid: &SpringGrid) -> Result<(), SweepError> {
+    for p in grid.points() {
+        if !(p.k_s > 0.0) {
+            return Err(SweepError::Spring {
+                k_s: p.k_s,
+                l_rest: p.l_rest,
+                rule: "the stiffness must be > 0".into(),
+            });
+        }
+    }
+    let jump = Jump::build(&point_config(base, &grid.point(0)))?;
+    let spine = jump.spine.ok_or_else(|| {
+        SweepError::Usage(format!(
+            "model {} has no spine spring to sweep (use --model hybrid)",
+            base.model
+        ))
+    })?;
+    let rest_min = base.spring.l_rest_min.unwrap_or(spine.lock_final);
+    for p in grid.points() {
+        let bad = |rule: String| SweepError::Spring {
+            k_s: p.k_s,
+            l_rest: p.l_rest,
+            rule,
+        };
+        if p.l_rest < rest_min {
+            return Err(bad(format!(
+                "the rest length must be at least the spine's locked length l_s,max = {rest_min} m (spring.l_rest_min)"
+            )));
+        }
+        let preload = p.k_s * (p.l_rest - spine.lock_initial);
+        if preload > base.spring.preload_max {
+            return Err(bad(format!(
+                "the preload force k_s (l_rest - l_s,min) = {preload:.2} N exceeds spring.preload_max = {} N",
+                base.spring.preload_max
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Solve the rigid baseline once.
+fn solve_baseline(base: &RunConfig, model: &str) -> Result<Baseline, SweepError> {
+    let mut c = base.clone();
+    c.model = model.to_string();
+    c.guess.warm_start = None;
+    let t0 = Instant::now();
+    let o = crate::run::run(&c)?;
+    let r = o.best();
+    Ok(Baseline {
+        model: model.to_string(),
+        status: format!("{:?}", r.solution.status),
+        solved: r.solution.status.is_success(),
+        d: r.distance,
+        iterations: o.results.iter().map(|s| s.solution.stats.iterations).sum(),
+        seconds: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// The header this sweep writes, without its baseline.
+fn header(o: &SweepOptions, rigid: Baseline) -> Header {
+    let config = store::canonical_config(&o.base).to_toml();
+    Header {
+        grid: o.grid.clone(),
+        shard: o.shard,
+        config_hash: store::fnv1a(&config),
+        config,
+        method: Method {
+            cold: o.cold,
+            rigid_model: o.rigid_model.clone(),
+        },
+        rigid,
+    }
+}
+
+/// Solve one point: a warm start if given, else (or if its result is not feasible) the
+/// configuration's starts. Returns its row and, if feasible, its solution (for later warm
+/// starts).
+fn solve_point(
+    jump: &Jump,
+    p: &Point,
+    warm: Option<(usize, Arc<WarmStart>)>,
+    d_rigid: f64,
+) -> Result<(Row, Option<WarmStart>), SweepError> {
+    let t0 = Instant::now();
+    let mut total_iterations = 0;
+    let mut accepted: Option<StartResult> = None;
+    let warm_from = warm.as_ref().map(|w| w.0);
+    if let Some((_, w)) = &warm {
+        // The same recipe as `spinejump jump --warm`.
+        let warm_solver = Solver::new(warm_settings(&jump.config.solver))
+            .map_err(|e| crate::error::JumpError::Solver(e.to_string()))?;
+        let solution = jump.solve_from(&warm_solver, &w.x, Some(w));
+        total_iterations += solution.stats.iterations;
+        let t = jump.decode(&solution.x);
+        if crate::checker::check(jump, &t).max_violation() <= FEASIBLE_TOL {
+            let distance = jump.distance(&solution.x);
+            accepted = Some(StartResult {
+                kind: StartKind::Warm,
+                solution,
+                distance,
+            });
+        }
+    }
+    let r = match accepted {
+        Some(r) => r,
+        None => {
+            let mut results = jump.solve_all()?;
+            total_iterations += results
+                .iter()
+                .map(|r| r.solution.stats.iterations)
+                .sum::<usize>();
+            let b = best(&results)
+                .ok_or_else(|| crate::error::JumpError::Solver("no start was run".into()))?;
+            results.swap_remove(b)
+        }
+    };
+    let t = jump.decode(&r.solution.x);
+    let e = jump.energetics(&t);
+    let check = crate::checker::check(jump, &t);
+    let solved = r.solution.status.is_success();
+    let feasible = check.max_violation() <= FEASIBLE_TOL;
+    let row = Row {
+        point: p.index,
+        k_s: p.k_s,
+        l_rest: p.l_rest,
+        status: format!("{:?}", r.solution.status),
+        solved,
+        feasible,
+        d: r.distance,
+        e_m: e.e_m,
+        e_s: e.e_s,
+        e_k: e.e_k,
+        b: if e.e_s > 0.0 {
+            (r.distance - d_rigid) / e.e_s
+        } else {
+            f64::NAN
+        },
+        cvr: e.cvr,
+        iterations: r.solution.stats.iterations,
+        total_iterations,
+        seconds: t0.elapsed().as_secs_f64(),
+        max_violation: check.max_violation(),
+        warm_started: r.kind == StartKind::Warm,
+        warm_from,
+        start: match r.kind {
+            StartKind::Warm => "warm".into(),
+            StartKind::Static => "static".into(),
+            StartKind::Random { seed } => format!("random {seed}"),
+        },
+    };
+    let solution = feasible.then(|| WarmStart {
+        x: r.solution.x.clone(),
+        lambda: r.solution.lambda.clone(),
+        z_lower: r.solution.z_lower.clone(),
+        z_upper: r.solution.z_upper.clone(),
+    });
+    Ok((row, solution))
+}
+
+/// The nearest solved point to `p` (squared grid-index distance, then lowest index).
+fn nearest_solved(
+    grid: &SpringGrid,
+    p: &Point,
+    solved: &[Option<Arc<WarmStart>>],
+) -> Option<(usize, Arc<WarmStart>)> {
+    solved
+        .iter()
+        .enumerate()
+        .filter_map(|(q, w)| w.as_ref().map(|w| (q, w)))
+        .min_by_key(|(q, _)| {
+            let o = grid.point(*q);
+            let (di, dj) = (o.i as i64 - p.i as i64, o.j as i64 - p.j as i64);
+            (di * di + dj * dj, *q)
+        })
+        .map(|(q, w)| (q, Arc::clone(w)))
+}
+
+/// Run (or resume) the sweep `o` describes. Every input error (grid, springs, configuration,
+/// a directory holding another sweep) is reported before any solve.
+pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
+    if o.jobs == 0 {
+        return Err(SweepError::Usage("--jobs must be at least 1".into()));
+    }
+    if o.grid.is_empty() {
+        return Err(SweepError::Usage("the grid is empty".into()));
+    }
+    check_springs(&o.base, &o.grid)?;
+    // The baseline's setup is checked here too (its solve comes later).
+    let mut rigid_config = o.base.clone();
+    rigid_config.model = o.rigid_model.clone();
+    Jump::build(&rigid_config)?;
+    let existing = store::read_header(&o.out)?;
+    if existing.is_none() && o.out.join(store::RESULTS_FILE).exists() {
+        return Err(SweepError::Usage(format!(
+            "{} has a {} but no {}: not a sweep directory this program wrote",
+            o.out.display(),
+            store::RESULTS_FILE,
+            store::HEADER_FILE
+        )));
+    }
+    let wanted = header(
+        o,
+        Baseline {
+            model: o.rigid_model.clone(),
+            status: String::new(),
+            solved: false,
+            d: f64::NAN,
+            iterations: 0,
+            seconds: 0.0,
+        },
+    );
+    let header = match existing {
+        Some(h) => {
+            h.check_same_sweep(&wanted, &o.out.join(store::HEADER_FILE), true)?;
+            h
+        }
+        None => {
+            let rigid = solve_baseline(&o.base, &o.rigid_model)?;
+            let h = Header { rigid, ..wanted };
+            store::write_header(&o.out, &h)?;
+            h
+        }
+    };
+    let done = store::read_rows(&o.out, &header, true)?;
+    let done_set: std::collections::BTreeSet<usize> = done.iter().map(|r| r.point).collect();
+    let todo: Vec<usize> = o
+        .grid
+        .snake_order(&o.shard.indices(&o.grid))
+        .into_iter()
+        .filter(|p| !done_set.contains(p))
+        .collect();
+    let writer = Mutex::new(RowWriter::open(&o.out)?);
+    let solved: Mutex<Vec<Option<Arc<WarmStart>>>> = Mutex::new(vec![None; o.grid.len()]);
+    let new_rows: Mutex<Vec<Row>> = Mutex::new(Vec::new());
+    let failure: Mutex<Option<SweepError>> = Mutex::new(None);
+    let stop = AtomicBool::new(false);
+    let next = AtomicUsize::new(0);
+    let failures = AtomicUsize::new(done.iter().filter(|r| !r.feasible).count());
+    let bar = progress_bar(o.progress, o.shard.indices(&o.grid).len(), done.len());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(o.jobs)
+        .build()
+        .map_err(|e| SweepError::Usage(format!("--jobs: {e}")))?;
+    let d_rigid = if header.rigid.solved {
+        header.rigid.d
+    } else {
+        f64::NAN
+    };
+    let work = || loop {
+        if stop.load(Ordering::SeqCst) {
+            return;
+        }
+        let n = next.fetch_add(1, Ordering::SeqCst);
+        let Some(&index) = todo.get(n) else { return };
+        let p = o.grid.point(index);
+        let result = Jump::build(&point_config(&o.base, &p))
+            .map_err(SweepError::from)
+            .and_then(|jump| {
+                let warm = if o.cold {
+                    None
+                } else {
+                    nearest_solved(&o.grid, &p, &solved.lock().unwrap())
+                };
+                solve_point(&jump, &p, warm, d_rigid)
+            })
+            .and_then(|(row, solution)| {
+                writer.lock().unwrap().append(&row)?;
+                Ok((row, solution))
+            });
+        match result {
+            Ok((row, solution)) => {
+                if !row.feasible {
+                    failures.fetch_add(1, Ordering::SeqCst);
+                }
+                if let Some(s) = solution {
+                    solved.lock().unwrap()[index] = Some(Arc::new(s));
+                }
+                new_rows.lock().unwrap().push(row);
+                bar.set_message(format!("{} failed", failures.load(Ordering::SeqCst)));
+                bar.inc(1);
+            }
+            Err(e) => {
+                stop.store(true, Ordering::SeqCst);
+                failure.lock().unwrap().get_or_insert(e);
+                return;
+            }
+        }
+    };
+    pool.scope(|s| {
+        for _ in 0..o.jobs {
+            s.spawn(|_| work());
+        }
+    });
+    bar.finish_and_clear();
+    if let Some(e) = failure.into_inner().unwrap() {
+        return Err(e);
+    }
+    let new_rows = new_rows.into_inner().unwrap();
+    let solved_now = new_rows.len();
+    let mut rows = done;
+    rows.extend(new_rows);
+    rows.sort_by_key(|r| r.point);
+    let mut report = SweepReport {
+        header,
+        rows,
+        solved_now,
+        figures: Vec::new(),
+        figure_note: None,
+    };
+    if o.figures {
+        super::maps::draw_into(&mut report, &o.out, o.optimum)?;
+    }
+    Ok(report)
+}
+
+/// The progress bar: points done of `total`, failures, time left; hidden if not asked for
+/// (indicatif also hides it when stderr is not a terminal).
+fn progress_bar(show: bool, total: usize, done: usize) -> indicatif::ProgressBar {
+    if !show {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total as u64);
+    bar.set_position(done as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{bar:40} {pos}/{len} points, {msg}, {elapsed} elapsed, ETA {eta}",
+    ) {
+        bar.set_style(style);
+    }
+    bar.set_message("0 failed");
+    bar
+}

@@ -1,0 +1,64 @@
+//! `spinejump sweep`: the hybrid jump solved over a grid of fixed springs `(k_s, l_rest)`
+//! (the paper's Section V.C), in parallel, warm-started, resumable, shardable.
+//!
+//! - [`grid`]: the `start:stop:count` axes, the grid's points and the shards;
+//! - [`store`]: the sweep directory, `sweep.json` + `sweep.csv` (resume and merge read it);
+//! - [`engine`]: the worker pool that solves the points, each warm-started from the nearest
+//!   solved point, falling back to the configuration's starts where that fails;
+//! - [`merge`]: joining shards' directories into one;
+//! - [`maps`]: the contour maps of `D`, `E_m`, `B`, `CVR` (the paper's Fig. 4).
+//!
+//! Units: `k_s` in N/m, `l_rest` in m, energies in J, `D` in m, `B = (D - D_rigid) / E_s` in
+//! m/J (the rigid baseline `D_rigid` is solved once per sweep and recorded in `sweep.json`),
+//! `CVR = E_k / (E_m + E_s)` as a fraction in the CSV and in % on the maps.
+
+pub mod engine;
+pub mod grid;
+pub mod maps;
+pub mod merge;
+pub mod store;
+
+pub use engine::{run, SweepOptions, SweepReport};
+pub use grid::{Axis, GridError, Shard, SpringGrid};
+pub use merge::merge;
+pub use store::{Baseline, Header, Method, Row, StoreError};
+
+use crate::error::JumpError;
+use crate::figures::FigureError;
+
+/// Why a sweep could not be run, resumed or merged.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    #[error(transparent)]
+    Grid(#[from] GridError),
+    /// A grid spring that is not physical for the model (found before any solve).
+    #[error("spring (k_s = {k_s} N/m, l_rest = {l_rest} m): {rule}")]
+    Spring { k_s: f64, l_rest: f64, rule: String },
+    #[error(transparent)]
+    Jump(#[from] JumpError),
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    #[error(transparent)]
+    Figure(#[from] FigureError),
+    /// Bad command-line usage (missing flags, nothing to merge, ...).
+    #[error("{0}")]
+    Usage(String),
+}
+
+impl SweepError {
+    /// Whether the error is the user's input (exit code 2) rather than a failure.
+    pub fn is_usage(&self) -> bool {
+        match self {
+            SweepError::Grid(_) | SweepError::Spring { .. } | SweepError::Usage(_) => true,
+            SweepError::Store(StoreError::Mismatch { .. }) => true,
+            SweepError::Jump(e) => matches!(
+                e,
+                JumpError::Config(_)
+                    | JumpError::UnknownModel { .. }
+                    | JumpError::Posture(_)
+                    | JumpError::Unsupported { .. }
+            ),
+            _ => false,
+        }
+    }
+}
