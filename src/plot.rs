@@ -333,3 +333,16 @@ pub fn paper_figures(
     report.animation = Some([a.svg, a.csv]);
     Ok(report)
 }
+
+impl From<PlotError> for JumpError {
+    /// For callers that report [`JumpError`] (e.g. `spinejump paper`).
+    fn from(e: PlotError) -> JumpError {
+        match e {
+            PlotError::Jump(e) => e,
+            other => JumpError::Io {
+                path: "figures".into(),
+                message: other.to_string(),
+            },
+        }
+    }
+}

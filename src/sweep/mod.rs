@@ -62,3 +62,49 @@ impl SweepError {
         }
     }
 }
+
+/// The reduced grid `spinejump paper` sweeps: 8 stiffnesses over 50..240 N/m by 9 rest
+/// lengths over 0.6..1.0 m (the paper's ranges, Section V.C), 72 points.
+pub fn paper_grid() -> SpringGrid {
+    SpringGrid {
+        k_s: Axis {
+            start: 50.0,
+            stop: 240.0,
+            count: 8,
+        },
+        l_rest: Axis {
+            start: 0.6,
+            stop: 1.0,
+            count: 9,
+        },
+    }
+}
+
+/// The sweep of `spinejump paper`: [`paper_grid`] over `base` on the `hybrid` model, one
+/// start (the static guess) where no warm start is available, into `out` (resumed if it
+/// holds the same sweep), the co-optimized spring `optimum` marked on the maps.
+pub fn paper_sweep(
+    base: &crate::config::RunConfig,
+    out: &std::path::Path,
+    optimum: Option<crate::figures::Optimum>,
+) -> Result<SweepReport, SweepError> {
+    let mut c = base.clone();
+    c.model = "hybrid".into();
+    c.guess.starts = 1;
+    let mut o = SweepOptions::new(c, paper_grid(), out.to_path_buf());
+    o.optimum = optimum;
+    run(&o)
+}
+
+impl From<SweepError> for JumpError {
+    /// For callers that report [`JumpError`] (e.g. `spinejump paper`).
+    fn from(e: SweepError) -> JumpError {
+        match e {
+            SweepError::Jump(e) => e,
+            other => JumpError::Io {
+                path: "sweep".into(),
+                message: other.to_string(),
+            },
+        }
+    }
+}
