@@ -320,12 +320,25 @@ fn solve_point(
         },
     };
     let solution = feasible.then(|| WarmStart {
-        x: r.solution.x.clone(),
-        lambda: r.solution.lambda.clone(),
-        z_lower: r.solution.z_lower.clone(),
-        z_upper: r.solution.z_upper.clone(),
+        x: as_saved(&r.solution.x),
+        lambda: as_saved(&r.solution.lambda),
+        z_lower: as_saved(&r.solution.z_lower),
+        z_upper: as_saved(&r.solution.z_upper),
     });
     Ok((row, solution))
+}
+
+/// `v` as `solution.json` stores it and `spinejump jump --warm` reads it back (serde_json
+/// parses floats best-effort, which can move the last bit). A warm start that has been through
+/// the same text is what makes every sweep point reproducible bit for bit by
+/// `spinejump jump --spring K,L --warm <the source point's run>`: the hybrid NLP often ends
+/// without converging, and thousands of such iterations turn a last-bit difference into a
+/// different iterate.
+fn as_saved(v: &[f64]) -> Vec<f64> {
+    serde_json::to_string(v)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or_else(|| v.to_vec())
 }
 
 /// The nearest solved point to `p` (squared grid-index distance, then lowest index).
