@@ -171,7 +171,7 @@ fn point_config(base: &RunConfig, p: &Point) -> RunConfig {
 /// within `spring.preload_max`.
 fn check_springs(base: &RunConfig, grid: &SpringGrid) -> Result<(), SweepError> {
     for p in grid.points() {
-        if !(p.k_s > 0.0) {
+        if p.k_s <= 0.0 {
             return Err(SweepError::Spring {
                 k_s: p.k_s,
                 l_rest: p.l_rest,
@@ -421,6 +421,7 @@ pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
     let next = AtomicUsize::new(0);
     let failures = AtomicUsize::new(done.iter().filter(|r| !r.feasible).count());
     let bar = progress_bar(o.progress, o.shard.indices(&o.grid).len(), done.len());
+    bar.set_message(format!("{} failed", failures.load(Ordering::SeqCst)));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(o.jobs)
         .build()
@@ -510,6 +511,5 @@ fn progress_bar(show: bool, total: usize, done: usize) -> indicatif::ProgressBar
     ) {
         bar.set_style(style);
     }
-    bar.set_message("0 failed");
     bar
 }

@@ -140,7 +140,7 @@ impl SpringGrid {
         let mut v = indices.to_vec();
         let key = |p: usize| {
             let pt = self.point(p);
-            let j = if pt.i % 2 == 0 {
+            let j = if pt.i & 1 == 0 {
                 pt.j
             } else {
                 self.l_rest.count - 1 - pt.j

@@ -9,8 +9,11 @@ use super::SweepError;
 use crate::figures::{contour_map, contour_panels, FigureFiles, Grid, Optimum};
 use std::path::Path;
 
-/// The four quantities: CSV symbol, unit, value of a row.
-const QUANTITIES: [(&str, &str, fn(&Row) -> f64); 4] = [
+/// A mapped quantity: its CSV symbol, its unit, and its value in a row.
+type Quantity = (&'static str, &'static str, fn(&Row) -> f64);
+
+/// The four quantities.
+const QUANTITIES: [Quantity; 4] = [
     ("D", "m", |r| r.d),
     ("E_m", "J", |r| r.e_m),
     ("B", "m/J", |r| r.b),
