@@ -163,6 +163,9 @@ struct PaperArgs {
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out/paper")]
     out: PathBuf,
+    /// Skip the reduced 8 x 9 spring sweep (Fig. 4), the slowest part.
+    #[arg(long)]
+    no_sweep: bool,
 }
 
 #[derive(Debug, Args)]
@@ -256,7 +259,7 @@ fn paper(args: PaperArgs) -> Result<(), Box<dyn std::error::Error>> {
     let mut c = configure(&args.run)?;
     c.guess.starts = args.starts;
     c.guess.seed = args.seed;
-    let report = spinejump::paper::run(&c, &args.out)?;
+    let report = spinejump::paper::run(&c, &args.out, !args.no_sweep)?;
     print!("{report}");
     Ok(())
 }

@@ -27,8 +27,11 @@ struct Row {
     outcome: RunOutcome,
 }
 
-/// Run the three setups from `base` (its starts and seed) and write everything under `out`.
-pub fn run(base: &RunConfig, out: &Path) -> Result<String, JumpError> {
+/// Run the three setups from `base` (its starts and seed) and write everything under `out`:
+/// one run directory each, the rigid-beside-hybrid figures (Fig. 2, Fig. 3, an animation) in
+/// `out/figures/`, and, with `sweep`, the reduced 8 x 9 spring sweep with its contour maps
+/// (Fig. 4) in `out/sweep/`.
+pub fn run(base: &RunConfig, out: &Path, sweep: bool) -> Result<String, JumpError> {
     let setups: [(&'static str, &str, Option<(f64, f64)>, Option<f64>); 3] = [
         ("rigid", "rigid", None, Some(reported::RIGID_D)),
         ("hybrid", "hybrid", None, Some(reported::HYBRID_D)),
@@ -63,7 +66,30 @@ pub fn run(base: &RunConfig, out: &Path) -> Result<String, JumpError> {
             outcome,
         });
     }
-    let text = table(&rows);
+    let mut text = table(&rows);
+    let outcome_of = |name: &str| rows.iter().find(|r| r.name == name).map(|r| &r.outcome);
+    if let (Some(rigid), Some(hybrid)) = (outcome_of("rigid"), outcome_of("hybrid")) {
+        crate::plot::paper_figures(&out.join("figures"), rigid, hybrid)?;
+        let _ = writeln!(
+            text,
+            "figures (Fig. 2, Fig. 3, animation): {}",
+            out.join("figures").display()
+        );
+        if sweep {
+            let optimum = hybrid
+                .summary
+                .k_s
+                .zip(hybrid.summary.l_rest)
+                .map(|(k_s, l_rest)| crate::figures::Optimum { k_s, l_rest });
+            let report = crate::sweep::paper_sweep(base, &out.join("sweep"), optimum)?;
+            let _ = writeln!(
+                text,
+                "\nreduced spring sweep (Fig. 4: {}):\n{}",
+                out.join("sweep/figures").display(),
+                report.text()
+            );
+        }
+    }
     std::fs::create_dir_all(out).map_err(|e| JumpError::io(out, e))?;
     let path = out.join("table.md");
     std::fs::write(&path, &text).map_err(|e| JumpError::io(&path, e))?;

@@ -58,5 +58,8 @@ pub fn run_built(jump: Jump) -> Result<RunOutcome, JumpError> {
 /// Write a run's files into `dir`.
 pub fn write(outcome: &RunOutcome, dir: &Path) -> Result<(), JumpError> {
     let csv = output::trajectory_csv(&outcome.jump, &outcome.trajectory, &outcome.energetics);
-    output::write_run(dir, &outcome.jump, outcome.best(), &outcome.summary, &csv)
+    output::write_run(dir, &outcome.jump, outcome.best(), &outcome.summary, &csv)?;
+    // The iteration log, so that `spinejump plot` can draw the convergence figure.
+    crate::plot::write_history(dir, &outcome.best().solution.history)?;
+    Ok(())
 }
