@@ -163,6 +163,8 @@ fn plot_without_history_draws_the_rest_and_says_so() {
     c.solver.max_wall_time = 1e4;
     let o = spinejump::run::run(&c).unwrap();
     spinejump::run::write(&o, &dir).unwrap();
+    // `run::write` saves the iteration log; a run directory from elsewhere may lack it.
+    std::fs::remove_file(dir.join("history.csv")).unwrap();
     let report = spinejump::plot::plot_run_dir(&dir).unwrap();
     assert_eq!(report.figures.len(), 2);
     assert!(report
