@@ -15,29 +15,38 @@ pub fn assert_solved_and_checked(o: &RunOutcome) {
         s.model,
         s.status
     );
+    assert_checked(
+        o,
+        &[
+            "initial_state",
+            "dynamics",
+            "stance_foot",
+            "clearance",
+            "joint_range",
+            "joint_speed",
+            "torque",
+            "friction",
+            "normal_force",
+            "takeoff",
+        ],
+    );
+}
+
+/// Every checked family is within tolerance, nothing was left unchecked, and each of
+/// `families` was checked (whatever the solver's status).
+pub fn assert_checked(o: &RunOutcome, families: &[&str]) {
     for f in &o.check.families {
         assert!(
             f.max_violation <= CHECK_TOL,
             "{}: checker family {} violated by {:.3e} at {}",
-            s.model,
+            o.summary.model,
             f.family,
             f.max_violation,
             f.at
         );
     }
     assert!(o.check.unchecked.is_empty(), "{:?}", o.check.unchecked);
-    for family in [
-        "initial_state",
-        "dynamics",
-        "stance_foot",
-        "clearance",
-        "joint_range",
-        "joint_speed",
-        "torque",
-        "friction",
-        "normal_force",
-        "takeoff",
-    ] {
+    for family in families {
         assert!(
             o.check.family(family).is_some(),
             "family {family} not checked"

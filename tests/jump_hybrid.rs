@@ -29,31 +29,19 @@ fn paper_spring() -> RunConfig {
     c
 }
 
-/// Every checked family within tolerance (whatever the solver's status).
+/// Every checked family within tolerance (whatever the solver's status), the spine's too.
 fn assert_feasible(o: &RunOutcome) {
-    for f in &o.check.families {
-        assert!(
-            f.max_violation <= CHECK_TOL,
-            "checker family {} violated by {:.3e} at {}",
-            f.family,
-            f.max_violation,
-            f.at
-        );
-    }
-    assert!(o.check.unchecked.is_empty(), "{:?}", o.check.unchecked);
-    for family in [
-        "dynamics",
-        "hooke",
-        "spine_lock",
-        "spine_range",
-        "spring_bounds",
-        "takeoff",
-    ] {
-        assert!(
-            o.check.family(family).is_some(),
-            "family {family} not checked"
-        );
-    }
+    assert_checked(
+        o,
+        &[
+            "dynamics",
+            "hooke",
+            "spine_lock",
+            "spine_range",
+            "spring_bounds",
+            "takeoff",
+        ],
+    );
 }
 
 #[test]
