@@ -1,54 +1,22 @@
 //! The solver ends with a clear status on infeasible, unbounded, failing and invalid problems.
 
-use solver::{EvalError, EvalResult, Problem, Settings, Solver, Status};
+use solver::collection::{dual::Dual, fault::FaultInjected, DenseProblem};
+use solver::{EvalError, Settings, Solver, Status};
+
+const INF: f64 = f64::INFINITY;
 
 /// min x² + y²  s.t.  x² + y² <= 1  and  x + y >= 3  (locally and globally infeasible).
-struct Infeasible;
-impl Problem for Infeasible {
-    fn num_variables(&self) -> usize {
-        2
-    }
-    fn num_constraints(&self) -> usize {
-        2
-    }
-    fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-        l.fill(f64::NEG_INFINITY);
-        u.fill(f64::INFINITY);
-    }
-    fn constraint_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-        l.copy_from_slice(&[f64::NEG_INFINITY, 3.0]);
-        u.copy_from_slice(&[1.0, f64::INFINITY]);
-    }
-    fn initial_point(&self, x: &mut [f64]) {
-        x.copy_from_slice(&[0.3, -0.2]);
-    }
-    fn objective(&self, x: &[f64]) -> EvalResult<f64> {
-        Ok(x[0] * x[0] + x[1] * x[1])
-    }
-    fn gradient(&self, x: &[f64], g: &mut [f64]) -> EvalResult {
-        g[0] = 2.0 * x[0];
-        g[1] = 2.0 * x[1];
-        Ok(())
-    }
-    fn constraints(&self, x: &[f64], c: &mut [f64]) -> EvalResult {
-        c[0] = x[0] * x[0] + x[1] * x[1];
-        c[1] = x[0] + x[1];
-        Ok(())
-    }
-    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        vec![(0, 0), (0, 1), (1, 0), (1, 1)]
-    }
-    fn jacobian_values(&self, x: &[f64], v: &mut [f64]) -> EvalResult {
-        v.copy_from_slice(&[2.0 * x[0], 2.0 * x[1], 1.0, 1.0]);
-        Ok(())
-    }
-    fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        vec![(0, 0), (1, 1)]
-    }
-    fn hessian_values(&self, _x: &[f64], s: f64, l: &[f64], v: &mut [f64]) -> EvalResult {
-        v[0] = 2.0 * s + 2.0 * l[0];
-        v[1] = 2.0 * s + 2.0 * l[0];
-        Ok(())
+fn infeasible() -> DenseProblem {
+    DenseProblem {
+        name: "infeasible",
+        x0: vec![0.3, -0.2],
+        x_lower: vec![-INF; 2],
+        x_upper: vec![INF; 2],
+        g_lower: vec![-INF, 3.0],
+        g_upper: vec![1.0, INF],
+        objective: |x| &x[0] * &x[0] + &x[1] * &x[1],
+        constraints: |x| vec![&x[0] * &x[0] + &x[1] * &x[1], &x[0] + &x[1]],
+        optimum: f64::NAN,
     }
 }
 
@@ -56,7 +24,7 @@ impl Problem for Infeasible {
 fn infeasible_problem_reports_local_infeasibility() {
     let sol = Solver::new(Settings::default())
         .unwrap()
-        .solve(&Infeasible, None);
+        .solve(&infeasible(), None);
     assert_eq!(sol.status, Status::LocalInfeasibility, "{}", sol.message);
     // The log marks the restoration iterations.
     assert!(sol.history.iter().any(|h| h.restoration));
@@ -70,51 +38,18 @@ fn infeasible_problem_reports_local_infeasibility() {
     );
 }
 
-/// min −x − y  s.t. x − y = 0,  x >= 0: unbounded below.
-struct Unbounded;
-impl Problem for Unbounded {
-    fn num_variables(&self) -> usize {
-        2
-    }
-    fn num_constraints(&self) -> usize {
-        1
-    }
-    fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-        l.copy_from_slice(&[0.0, f64::NEG_INFINITY]);
-        u.fill(f64::INFINITY);
-    }
-    fn constraint_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-        l[0] = 0.0;
-        u[0] = 0.0;
-    }
-    fn initial_point(&self, x: &mut [f64]) {
-        x.copy_from_slice(&[1.0, 1.0]);
-    }
-    fn objective(&self, x: &[f64]) -> EvalResult<f64> {
-        Ok(-x[0] - x[1] * x[1])
-    }
-    fn gradient(&self, x: &[f64], g: &mut [f64]) -> EvalResult {
-        g[0] = -1.0;
-        g[1] = -2.0 * x[1];
-        Ok(())
-    }
-    fn constraints(&self, x: &[f64], c: &mut [f64]) -> EvalResult {
-        c[0] = x[0] - x[1];
-        Ok(())
-    }
-    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        vec![(0, 0), (0, 1)]
-    }
-    fn jacobian_values(&self, _x: &[f64], v: &mut [f64]) -> EvalResult {
-        v.copy_from_slice(&[1.0, -1.0]);
-        Ok(())
-    }
-    fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        vec![(1, 1)]
-    }
-    fn hessian_values(&self, _x: &[f64], s: f64, _l: &[f64], v: &mut [f64]) -> EvalResult {
-        v[0] = -2.0 * s;
-        Ok(())
+/// min −x − y²  s.t. x − y = 0,  x >= 0: unbounded below.
+fn unbounded() -> DenseProblem {
+    DenseProblem {
+        name: "unbounded",
+        x0: vec![1.0, 1.0],
+        x_lower: vec![0.0, -INF],
+        x_upper: vec![INF; 2],
+        g_lower: vec![0.0],
+        g_upper: vec![0.0],
+        objective: |x| -&x[0] - &x[1] * &x[1],
+        constraints: |x| vec![&x[0] - &x[1]],
+        optimum: f64::NAN,
     }
 }
 
@@ -122,7 +57,7 @@ impl Problem for Unbounded {
 fn unbounded_problem_reports_diverging_iterates() {
     let sol = Solver::new(Settings::default())
         .unwrap()
-        .solve(&Unbounded, None);
+        .solve(&unbounded(), None);
     assert_eq!(
         sol.status,
         Status::DivergingIterates,
@@ -133,124 +68,66 @@ fn unbounded_problem_reports_diverging_iterates() {
     assert!(sol.stats.iterations < 200);
 }
 
-/// min (x − 2)² with ln(x) in the objective: NaN for x < 0.5 (the minimizer of the smooth part
-/// lies inside the domain; trial steps that leave it must be cut back).
-struct NanOutside {
-    nan_everywhere: bool,
-}
-impl Problem for NanOutside {
-    fn num_variables(&self) -> usize {
-        1
-    }
-    fn num_constraints(&self) -> usize {
-        0
-    }
-    fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-        l[0] = f64::NEG_INFINITY;
-        u[0] = f64::INFINITY;
-    }
-    fn constraint_bounds(&self, _l: &mut [f64], _u: &mut [f64]) {}
-    fn initial_point(&self, x: &mut [f64]) {
-        x[0] = 3.0;
-    }
-    fn objective(&self, x: &[f64]) -> EvalResult<f64> {
-        if self.nan_everywhere {
-            return Ok(f64::NAN);
-        }
-        Ok(if x[0] < 0.5 {
-            f64::NAN
+/// min (x − 2)⁴ − 10 x, with the objective NaN for x < 0.5 (the minimizer lies inside the
+/// domain; trial steps that leave it must be cut back), or NaN everywhere.
+fn nan_outside(nan_everywhere: bool) -> DenseProblem {
+    DenseProblem {
+        name: "nan outside",
+        x0: vec![3.0],
+        x_lower: vec![-INF],
+        x_upper: vec![INF],
+        g_lower: vec![],
+        g_upper: vec![],
+        objective: if nan_everywhere {
+            |_| Dual::constant(f64::NAN)
         } else {
-            (x[0] - 2.0).powi(4) - 10.0 * x[0]
-        })
-    }
-    fn gradient(&self, x: &[f64], g: &mut [f64]) -> EvalResult {
-        g[0] = 4.0 * (x[0] - 2.0).powi(3) - 10.0;
-        Ok(())
-    }
-    fn constraints(&self, _x: &[f64], _c: &mut [f64]) -> EvalResult {
-        Ok(())
-    }
-    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        vec![]
-    }
-    fn jacobian_values(&self, _x: &[f64], _v: &mut [f64]) -> EvalResult {
-        Ok(())
-    }
-    fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        vec![(0, 0)]
-    }
-    fn hessian_values(&self, x: &[f64], s: f64, _l: &[f64], v: &mut [f64]) -> EvalResult {
-        v[0] = s * 12.0 * (x[0] - 2.0).powi(2);
-        Ok(())
+            |x| {
+                if x[0].v < 0.5 {
+                    Dual::constant(f64::NAN)
+                } else {
+                    (&x[0] - 2.0).powi(4) - 10.0 * &x[0]
+                }
+            }
+        },
+        constraints: |_| vec![],
+        optimum: f64::NAN,
     }
 }
 
 #[test]
 fn nan_at_the_start_ends_with_evaluation_error() {
-    let sol = Solver::new(Settings::default()).unwrap().solve(
-        &NanOutside {
-            nan_everywhere: true,
-        },
-        None,
-    );
+    let sol = Solver::new(Settings::default())
+        .unwrap()
+        .solve(&nan_outside(true), None);
     assert_eq!(sol.status, Status::EvaluationError);
     assert!(!sol.message.is_empty());
 }
 
 #[test]
 fn nan_at_trial_points_is_cut_back() {
-    let sol = Solver::new(Settings::default()).unwrap().solve(
-        &NanOutside {
-            nan_everywhere: false,
-        },
-        None,
-    );
+    let sol = Solver::new(Settings::default())
+        .unwrap()
+        .solve(&nan_outside(false), None);
     assert_eq!(sol.status, Status::Solved, "{}", sol.message);
     let x = 2.0 + 2.5f64.cbrt();
     assert!((sol.x[0] - x).abs() < 1e-6);
 }
 
-struct FailingJacobian;
-impl Problem for FailingJacobian {
-    fn num_variables(&self) -> usize {
-        1
-    }
-    fn num_constraints(&self) -> usize {
-        1
-    }
-    fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-        l[0] = -1.0;
-        u[0] = 1.0;
-    }
-    fn constraint_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-        l[0] = 0.0;
-        u[0] = 0.0;
-    }
-    fn initial_point(&self, x: &mut [f64]) {
-        x[0] = 0.5;
-    }
-    fn objective(&self, x: &[f64]) -> EvalResult<f64> {
-        Ok(x[0])
-    }
-    fn gradient(&self, _x: &[f64], g: &mut [f64]) -> EvalResult {
-        g[0] = 1.0;
-        Ok(())
-    }
-    fn constraints(&self, x: &[f64], c: &mut [f64]) -> EvalResult {
-        c[0] = x[0];
-        Ok(())
-    }
-    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        vec![(0, 0)]
-    }
-    fn jacobian_values(&self, _x: &[f64], _v: &mut [f64]) -> EvalResult {
-        Err(EvalError("model undefined".into()))
-    }
-    fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        vec![]
-    }
-    fn hessian_values(&self, _x: &[f64], _s: f64, _l: &[f64], _v: &mut [f64]) -> EvalResult {
-        Ok(())
+/// A problem whose Jacobian callback fails.
+fn failing_jacobian() -> FaultInjected<DenseProblem> {
+    FaultInjected {
+        jacobian: |_, _| Err(EvalError("model undefined".into())),
+        ..FaultInjected::new(DenseProblem {
+            name: "failing jacobian",
+            x0: vec![0.5],
+            x_lower: vec![-1.0],
+            x_upper: vec![1.0],
+            g_lower: vec![0.0],
+            g_upper: vec![0.0],
+            objective: |x| x[0].clone(),
+            constraints: |x| vec![x[0].clone()],
+            optimum: f64::NAN,
+        })
     }
 }
 
@@ -258,49 +135,23 @@ impl Problem for FailingJacobian {
 fn failing_callbacks_end_cleanly() {
     let sol = Solver::new(Settings::default())
         .unwrap()
-        .solve(&FailingJacobian, None);
+        .solve(&failing_jacobian(), None);
     assert_eq!(sol.status, Status::EvaluationError);
     assert!(sol.message.contains("model undefined"), "{}", sol.message);
 }
 
 /// Bounds in the wrong order are reported, not solved.
-struct BadBounds;
-impl Problem for BadBounds {
-    fn num_variables(&self) -> usize {
-        1
-    }
-    fn num_constraints(&self) -> usize {
-        0
-    }
-    fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-        l[0] = 1.0;
-        u[0] = 0.0;
-    }
-    fn constraint_bounds(&self, _l: &mut [f64], _u: &mut [f64]) {}
-    fn initial_point(&self, x: &mut [f64]) {
-        x[0] = 0.5;
-    }
-    fn objective(&self, x: &[f64]) -> EvalResult<f64> {
-        Ok(x[0])
-    }
-    fn gradient(&self, _x: &[f64], g: &mut [f64]) -> EvalResult {
-        g[0] = 1.0;
-        Ok(())
-    }
-    fn constraints(&self, _x: &[f64], _c: &mut [f64]) -> EvalResult {
-        Ok(())
-    }
-    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        vec![]
-    }
-    fn jacobian_values(&self, _x: &[f64], _v: &mut [f64]) -> EvalResult {
-        Ok(())
-    }
-    fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        vec![]
-    }
-    fn hessian_values(&self, _x: &[f64], _s: f64, _l: &[f64], _v: &mut [f64]) -> EvalResult {
-        Ok(())
+fn bad_bounds() -> DenseProblem {
+    DenseProblem {
+        name: "bad bounds",
+        x0: vec![0.5],
+        x_lower: vec![1.0],
+        x_upper: vec![0.0],
+        g_lower: vec![],
+        g_upper: vec![],
+        objective: |x| x[0].clone(),
+        constraints: |_| vec![],
+        optimum: f64::NAN,
     }
 }
 
@@ -308,7 +159,7 @@ impl Problem for BadBounds {
 fn inconsistent_bounds_are_invalid() {
     let sol = Solver::new(Settings::default())
         .unwrap()
-        .solve(&BadBounds, None);
+        .solve(&bad_bounds(), None);
     assert_eq!(sol.status, Status::InvalidProblem);
     assert!(sol.message.contains("bounds"));
 }
@@ -332,60 +183,22 @@ fn max_iterations_and_settings_validation() {
 }
 
 /// Every variable fixed: nothing to iterate on; the point is reported with its multipliers.
-struct AllFixed {
-    with_row: bool,
-}
-impl Problem for AllFixed {
-    fn num_variables(&self) -> usize {
-        2
-    }
-    fn num_constraints(&self) -> usize {
-        usize::from(self.with_row)
-    }
-    fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-        l.copy_from_slice(&[1.0, 2.0]);
-        u.copy_from_slice(&[1.0, 2.0]);
-    }
-    fn constraint_bounds(&self, l: &mut [f64], u: &mut [f64]) {
-        if self.with_row {
-            l[0] = 0.0;
-            u[0] = 10.0;
-        }
-    }
-    fn initial_point(&self, x: &mut [f64]) {
-        x.copy_from_slice(&[0.0, 0.0]);
-    }
-    fn objective(&self, x: &[f64]) -> EvalResult<f64> {
-        Ok(x[0] * x[0] + 3.0 * x[1])
-    }
-    fn gradient(&self, x: &[f64], g: &mut [f64]) -> EvalResult {
-        g[0] = 2.0 * x[0];
-        g[1] = 3.0;
-        Ok(())
-    }
-    fn constraints(&self, x: &[f64], c: &mut [f64]) -> EvalResult {
-        if self.with_row {
-            c[0] = x[0] + x[1];
-        }
-        Ok(())
-    }
-    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        if self.with_row {
-            vec![(0, 0), (0, 1)]
+fn all_fixed(with_row: bool) -> DenseProblem {
+    let rows = usize::from(with_row);
+    DenseProblem {
+        name: "all fixed",
+        x0: vec![0.0, 0.0],
+        x_lower: vec![1.0, 2.0],
+        x_upper: vec![1.0, 2.0],
+        g_lower: vec![0.0; rows],
+        g_upper: vec![10.0; rows],
+        objective: |x| &x[0] * &x[0] + 3.0 * &x[1],
+        constraints: if with_row {
+            |x| vec![&x[0] + &x[1]]
         } else {
-            vec![]
-        }
-    }
-    fn jacobian_values(&self, _x: &[f64], v: &mut [f64]) -> EvalResult {
-        v.fill(1.0);
-        Ok(())
-    }
-    fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        vec![(0, 0)]
-    }
-    fn hessian_values(&self, _x: &[f64], s: f64, _l: &[f64], v: &mut [f64]) -> EvalResult {
-        v[0] = 2.0 * s;
-        Ok(())
+            |_| vec![]
+        },
+        optimum: 7.0,
     }
 }
 
@@ -394,7 +207,7 @@ fn all_variables_fixed() {
     for with_row in [true, false] {
         let sol = Solver::new(Settings::default())
             .unwrap()
-            .solve(&AllFixed { with_row }, None);
+            .solve(&all_fixed(with_row), None);
         assert_eq!(sol.status, Status::Solved, "{}", sol.message);
         assert_eq!(sol.x, vec![1.0, 2.0]);
         assert!((sol.objective - 7.0).abs() < 1e-12);

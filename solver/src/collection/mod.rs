@@ -1,9 +1,11 @@
 //! Test problems shared by the tests, the examples and the benchmarks: a selection of the
 //! Hock–Schittkowski collection ([`hock_schittkowski`]), with exact derivatives by forward
 //! automatic differentiation ([`dual`]), and a discretized optimal control problem of any size
-//! with banded structure ([`optimal_control`]).
+//! with banded structure ([`optimal_control`]), and fault-injected variants of any problem
+//! ([`fault`]).
 
 pub mod dual;
+pub mod fault;
 pub mod hock_schittkowski;
 pub mod optimal_control;
 
@@ -24,7 +26,7 @@ pub struct DenseProblem {
     pub objective: fn(&[Dual]) -> Dual,
     /// The constraint functions (`g_lower <= c(x) <= g_upper`).
     pub constraints: fn(&[Dual]) -> Vec<Dual>,
-    /// The published optimal objective value.
+    /// The published optimal objective value (NaN for the status tests' problems, which have none).
     pub optimum: f64,
 }
 
