@@ -11,7 +11,7 @@
 
 use std::time::{Duration, Instant};
 
-use crate::linear::{FaerLdlt, Inertia, LinearSolver, LinearSolverError, SymmetricPattern};
+use crate::linear::{Inertia, LinearSolver, LinearSolverError, SymmetricPattern};
 use crate::Settings;
 
 /// The KKT matrix of fixed structure, its factorization and solves with refinement.
@@ -55,7 +55,7 @@ impl Kkt {
         let hess_pos = pos[..nh].to_vec();
         let jac_pos = pos[nh..nh + nj].to_vec();
         let diag_pos = pos[nh + nj..].to_vec();
-        let mut solver: Box<dyn LinearSolver> = Box::new(FaerLdlt::new(settings.kkt_ordering));
+        let mut solver = settings.linear_solver.build(settings.kkt_ordering);
         let t = Instant::now();
         solver.analyze(&pattern)?;
         let values = vec![0.0; pattern.nnz()];

@@ -4,6 +4,8 @@
 //! compared against IPOPT's documentation. [`Settings::validate`] rejects values that would make
 //! the algorithm meaningless (e.g. a non-positive tolerance) with a [`SettingsError`].
 
+use crate::linear::LinearSolverKind;
+
 /// How the barrier parameter μ is updated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum MuStrategy {
@@ -218,6 +220,10 @@ pub struct Settings {
     // ---------------------------------------------------------------- linear algebra
     /// Fill-reducing ordering of the KKT matrix (AMD).
     pub kkt_ordering: KktOrdering,
+    /// The sparse symmetric indefinite factorization of the KKT matrix (the project's
+    /// multifrontal LDLᵀ with threshold pivoting on the equilibrated matrix,
+    /// [`LinearSolverKind::Multifrontal`]; see `solver/README.md` for the measurements).
+    pub linear_solver: LinearSolverKind,
     /// Minimum number of iterative refinement steps per solve (IPOPT `min_refinement_steps`, 1).
     pub min_refinement_steps: usize,
     /// Maximum number of iterative refinement steps per solve (IPOPT `max_refinement_steps`,
@@ -298,6 +304,7 @@ impl Default for Settings {
             jacobian_regularization_value: 1e-8,
             jacobian_regularization_exponent: 0.25,
             kkt_ordering: KktOrdering::Amd,
+            linear_solver: LinearSolverKind::Multifrontal,
             min_refinement_steps: 1,
             max_refinement_steps: 10,
             residual_ratio_max: 1e-10,

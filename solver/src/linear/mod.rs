@@ -1,0 +1,196 @@
+//! Sparse symmetric indefinite linear systems: the [`LinearSolver`] trait behind which the KKT
+//! system is factorized, and its implementations: the project's own multifrontal LDLᵀ with
+//! threshold pivoting and delayed pivots ([`Multifrontal`], the default), faer's sparse LDLᵀ
+//! ([`FaerLdlt`]), and symmetric equilibration in front of either ([`Scaled`]).
+//!
+//! The interior-point method needs three things from a factorization: a symbolic analysis once
+//! per sparsity pattern, a numeric factorization per iteration that reports the **inertia**
+//! (numbers of positive, negative and zero eigenvalues), and solves with the factor.
+
+mod faer_ldlt;
+mod multifrontal;
+mod scaling;
+
+pub use faer_ldlt::{FaerLdlt, Variant};
+pub use multifrontal::{Multifrontal, MultifrontalParams};
+pub use scaling::{ruiz_scaling, Scaled};
+
+/// The sparsity pattern of a symmetric matrix: its upper triangle (`row <= col`) in
+/// compressed-column form, row indices sorted and unique within each column, every diagonal
+/// entry present.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SymmetricPattern {
+    /// Dimension of the matrix.
+    pub dim: usize,
+    /// Column pointers, length `dim + 1`.
+    pub col_ptr: Vec<usize>,
+    /// Row indices, length `col_ptr[dim]`.
+    pub row_idx: Vec<usize>,
+}
+
+impl SymmetricPattern {
+    /// Builds the pattern from `(row, col)` pairs of either triangle (mirrored into the upper
+    /// one, duplicates merged, all diagonal entries added). Returns the pattern and, for each
+    /// input pair, the position of its value in the compressed value array.
+    pub fn from_entries(dim: usize, entries: &[(usize, usize)]) -> (SymmetricPattern, Vec<usize>) {
+        let mut cols: Vec<Vec<usize>> = (0..dim).map(|j| vec![j]).collect();
+        for &(r, c) in entries {
+            let (i, j) = if r <= c { (r, c) } else { (c, r) };
+            cols[j].push(i);
+        }
+        let mut col_ptr = Vec::with_capacity(dim + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for col in &mut cols {
+            col.sort_unstable();
+            col.dedup();
+            row_idx.extend_from_slice(col);
+            col_ptr.push(row_idx.len());
+        }
+        let pattern = SymmetricPattern {
+            dim,
+            col_ptr,
+            row_idx,
+        };
+        let positions = entries
+            .iter()
+            .map(|&(r, c)| {
+                let (i, j) = if r <= c { (r, c) } else { (c, r) };
+                pattern.position(i, j).expect("entry was inserted above")
+            })
+            .collect();
+        (pattern, positions)
+    }
+
+    /// Position of the upper-triangle entry `(i, j)`, `i <= j`, in the value array.
+    pub fn position(&self, i: usize, j: usize) -> Option<usize> {
+        let (a, b) = (self.col_ptr[j], self.col_ptr[j + 1]);
+        self.row_idx[a..b].binary_search(&i).ok().map(|k| a + k)
+    }
+
+    /// Number of stored entries.
+    pub fn nnz(&self) -> usize {
+        self.row_idx.len()
+    }
+
+    /// `y = A x` for the symmetric matrix with these upper-triangle `values`.
+    pub fn multiply(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
+        y.iter_mut().for_each(|v| *v = 0.0);
+        for j in 0..self.dim {
+            for k in self.col_ptr[j]..self.col_ptr[j + 1] {
+                let i = self.row_idx[k];
+                let a = values[k];
+                y[i] += a * x[j];
+                if i != j {
+                    y[j] += a * x[i];
+                }
+            }
+        }
+    }
+}
+
+/// Numbers of positive, negative and zero eigenvalues of a symmetric matrix.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Inertia {
+    pub positive: usize,
+    pub negative: usize,
+    pub zero: usize,
+}
+
+/// Failures of a [`LinearSolver`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LinearSolverError {
+    /// `analyze` was not called, or the value array does not match the pattern.
+    #[error("the factorization was used before `analyze` or with {got} values for a pattern of {expected}")]
+    Usage { expected: usize, got: usize },
+    /// The symbolic analysis failed (e.g. out of memory).
+    #[error("symbolic analysis failed: {0}")]
+    Analysis(String),
+    /// The matrix is numerically singular (a zero or non-finite pivot).
+    #[error("the matrix is singular to working precision")]
+    Singular,
+}
+
+/// A sparse symmetric indefinite factorization that reports inertia.
+pub trait LinearSolver {
+    /// Symbolic analysis (ordering, elimination tree) of `pattern`; done once per pattern.
+    fn analyze(&mut self, pattern: &SymmetricPattern) -> Result<(), LinearSolverError>;
+    /// Numeric factorization of the matrix with `values` (in the pattern's order). Returns
+    /// the inertia, or [`LinearSolverError::Singular`] when a pivot is zero or not finite.
+    fn factorize(&mut self, values: &[f64]) -> Result<Inertia, LinearSolverError>;
+    /// Solves `A x = rhs` in place with the last successful factorization.
+    fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError>;
+}
+
+/// Which [`LinearSolver`] factorizes the KKT matrix.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LinearSolverKind {
+    /// The project's multifrontal LDLᵀ with threshold 1×1/2×2 pivoting and delayed pivots
+    /// ([`Multifrontal`], threshold `u = 0.01`) on the Ruiz-equilibrated matrix ([`Scaled`]).
+    /// Reads the inertia of nearly singular, badly scaled KKT matrices correctly.
+    #[default]
+    Multifrontal,
+    /// The same without the equilibration.
+    MultifrontalUnscaled,
+    /// faer's unpivoted sparse LDLᵀ with faer's intranode Bunch–Kaufman as fallback
+    /// ([`FaerLdlt`]). Fast, but its inertia can be wrong on nearly singular matrices.
+    FaerLdlt,
+    /// [`FaerLdlt`] on the Ruiz-equilibrated matrix.
+    ScaledFaerLdlt,
+}
+
+/// Ruiz sweeps used by the scaled kinds of [`LinearSolverKind`].
+pub const RUIZ_SWEEPS: usize = 10;
+
+impl LinearSolverKind {
+    /// A fresh solver of this kind with the given fill-reducing ordering.
+    pub fn build(self, ordering: crate::KktOrdering) -> Box<dyn LinearSolver> {
+        match self {
+            LinearSolverKind::Multifrontal => {
+                Box::new(Scaled::new(Multifrontal::new(ordering), RUIZ_SWEEPS))
+            }
+            LinearSolverKind::MultifrontalUnscaled => Box::new(Multifrontal::new(ordering)),
+            LinearSolverKind::FaerLdlt => Box::new(FaerLdlt::new(ordering)),
+            LinearSolverKind::ScaledFaerLdlt => {
+                Box::new(Scaled::new(FaerLdlt::new(ordering), RUIZ_SWEEPS))
+            }
+        }
+    }
+}
+
+/// Inertia from a block diagonal given by `d` and the 2×2 couplings `subdiag`
+/// (`subdiag[j] != 0` couples `j` and `j + 1`). `None` if a block is singular or not finite.
+pub(crate) fn block_inertia(d: &[f64], subdiag: &[f64]) -> Option<Inertia> {
+    let mut inertia = Inertia::default();
+    let mut j = 0;
+    while j < d.len() {
+        if j + 1 < d.len() && subdiag[j] != 0.0 {
+            let (a, b, c) = (d[j], subdiag[j], d[j + 1]);
+            let det = a * c - b * b;
+            if !det.is_finite() || det == 0.0 {
+                return None;
+            }
+            if det < 0.0 {
+                inertia.positive += 1;
+                inertia.negative += 1;
+            } else if a + c > 0.0 {
+                inertia.positive += 2;
+            } else {
+                inertia.negative += 2;
+            }
+            j += 2;
+        } else {
+            let v = d[j];
+            if !v.is_finite() || v.abs() < 1e-300 {
+                return None;
+            }
+            if v > 0.0 {
+                inertia.positive += 1;
+            } else {
+                inertia.negative += 1;
+            }
+            j += 1;
+        }
+    }
+    Some(inertia)
+}

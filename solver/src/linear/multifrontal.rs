@@ -1,0 +1,844 @@
+//! A multifrontal sparse symmetric indefinite LDLᵀ with threshold partial pivoting (1×1 and
+//! 2×2 pivots) and delayed pivots — the project's own factorization, in the spirit of MA57,
+//! MUMPS and HSL_MA97 (Duff & Reid 1983; Duff 2004; Hogg & Scott 2013).
+//!
+//! **Symbolic phase** (once per pattern): faer's symbolic supernodal Cholesky provides the
+//! fill-reducing ordering (AMD, postordered), the supernode partition (with faer's relaxed
+//! amalgamation) and each supernode's row structure; the assembly tree joins a supernode to
+//! the one holding its first off-diagonal row.
+//!
+//! **Numeric phase** (per call): the fronts are visited in a postorder of the assembly tree.
+//! A front holds, in this order, the pivots its children could not eliminate (delayed), the
+//! supernode's own columns, and its off-diagonal rows; the first two groups are *fully
+//! summed*. The original entries and the children's contribution blocks are assembled
+//! (extend-add), then the fully summed columns are eliminated with threshold pivoting:
+//! a candidate column `j` is accepted as a 1×1 pivot if `|a_jj| ≥ u · max_{i≠j} |a_ij|`, and
+//! with its largest fully summed off-diagonal partner `r` as a 2×2 pivot `P` if
+//! `|P⁻¹| · (max_{i∉{j,r}} |a_ij|, max_{i∉{j,r}} |a_ir|)ᵀ ≤ (1/u, 1/u)` (MA57's test; the
+//! column maxima run over the whole front, so the growth of the entries of `L` is at most
+//! `1/u`). Candidates that pass neither test are **delayed**: passed, already updated, to the
+//! parent front inside the contribution block. A root front has nothing left to delay to;
+//! when no candidate passes there, the Bunch–Kaufman rule (α = (1+√17)/8) picks a pivot, which
+//! always exists unless the remaining matrix has a zero column. The Schur complement of the
+//! contribution block is one dense product (faer's triangular `matmul`).
+//!
+//! The inertia is counted from the 1×1 and 2×2 blocks of `D` (Sylvester). A fully summed
+//! column that is exactly zero, a pivot below [`ZERO_PIVOT`] in magnitude, or a non-finite
+//! value make the factorization report [`LinearSolverError::Singular`].
+
+use faer::linalg::matmul::triangular::{matmul as tri_matmul, BlockStructure};
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholeskyRaw, SymmetricOrdering,
+};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::SymbolicSparseColMatRef;
+use faer::{Accum, MatMut, MatRef, Par, Side};
+
+use super::{block_inertia, Inertia, LinearSolver, LinearSolverError, SymmetricPattern};
+
+/// Pivots (1×1 values, 2×2 determinants) at or below this magnitude count as zero.
+pub const ZERO_PIVOT: f64 = 1e-300;
+
+/// Bunch–Kaufman's α = (1 + √17)/8, minimizing the element growth bound.
+const BK_ALPHA: f64 = 0.640_388_203_202_208;
+
+/// Tuning of [`Multifrontal`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MultifrontalParams {
+    /// Pivot threshold `u` in (0, 0.5]: a pivot is accepted when it is at least `u` times the
+    /// largest other entry of its column (MA57's `CNTL(1)`, whose default 0.01 this is).
+    /// Larger values are more stable (entries of `L` bounded by `1/u`) but delay more pivots.
+    pub threshold: f64,
+}
+
+impl Default for MultifrontalParams {
+    fn default() -> Self {
+        MultifrontalParams { threshold: 0.01 }
+    }
+}
+
+/// Multifrontal LDLᵀ with threshold pivoting and delayed pivots (see the module docs).
+pub struct Multifrontal {
+    params: MultifrontalParams,
+    ordering: crate::KktOrdering,
+    symbolic: Option<Symbolic>,
+    numeric: Numeric,
+    factored: bool,
+}
+
+/// The result of the symbolic analysis.
+struct Symbolic {
+    n: usize,
+    nnz: usize,
+    /// `fwd[new] = old`.
+    fwd: Vec<usize>,
+    /// First column of each supernode, plus `n` at the end (permuted numbering).
+    sn_begin: Vec<usize>,
+    /// Off-diagonal row structure of supernode `s`: `sn_rows[sn_row_ptr[s]..sn_row_ptr[s+1]]`.
+    sn_row_ptr: Vec<usize>,
+    sn_rows: Vec<usize>,
+    /// Number of children of each supernode in the assembly tree.
+    n_children: Vec<usize>,
+    /// Whether a supernode is a root of the assembly tree.
+    is_root: Vec<bool>,
+    /// The supernodes in a postorder (children before parents, subtrees contiguous).
+    postorder: Vec<usize>,
+    /// The lower triangle of the permuted matrix by column: rows `a_row[a_ptr[j]..]` and
+    /// the positions of their values in the caller's value array.
+    a_ptr: Vec<usize>,
+    a_row: Vec<usize>,
+    a_src: Vec<usize>,
+}
+
+/// One eliminated front: its rows (permuted global indices, pivots first) and `L`.
+#[derive(Default)]
+struct NodeFactor {
+    rows: Vec<usize>,
+    /// Number of pivots eliminated in this front.
+    ne: usize,
+    /// `L` restricted to the front, `rows.len() × ne` column-major, unit diagonal implied
+    /// (and zero inside 2×2 pivots).
+    l: Vec<f64>,
+    /// Offset of this front's pivots in [`Numeric::diag`].
+    pivot_offset: usize,
+}
+
+/// A contribution block waiting for its parent: the rows (delayed pivots first) and the
+/// lower triangle of the dense Schur complement, column-major.
+struct Contribution {
+    rows: Vec<usize>,
+    n_delayed: usize,
+    values: Vec<f64>,
+}
+
+#[derive(Default)]
+struct Numeric {
+    nodes: Vec<NodeFactor>,
+    /// Diagonal of `D` in elimination order.
+    diag: Vec<f64>,
+    /// `off[k] != 0` couples pivots `k` and `k + 1` in a 2×2 block of `D`.
+    off: Vec<f64>,
+    front: Vec<f64>,
+    work: Vec<f64>,
+    /// Local position of a global index in the current front (`usize::MAX` if absent).
+    pos: Vec<usize>,
+    stack: Vec<Contribution>,
+    x: Vec<f64>,
+    local: Vec<f64>,
+    /// Pivots delayed at least once in the last factorization (a diagnostic).
+    delayed: usize,
+}
+
+impl Multifrontal {
+    /// A factorization with the given fill-reducing ordering and default parameters.
+    pub fn new(ordering: crate::KktOrdering) -> Multifrontal {
+        Multifrontal::with_params(ordering, MultifrontalParams::default())
+    }
+
+    /// A factorization with the given ordering and parameters; a threshold outside
+    /// (0, 0.5] is clamped into it.
+    pub fn with_params(ordering: crate::KktOrdering, params: MultifrontalParams) -> Multifrontal {
+        let threshold = if params.threshold.is_nan() {
+            MultifrontalParams::default().threshold
+        } else {
+            params.threshold.clamp(f64::MIN_POSITIVE, 0.5)
+        };
+        Multifrontal {
+            params: MultifrontalParams { threshold },
+            ordering,
+            symbolic: None,
+            numeric: Numeric::default(),
+            factored: false,
+        }
+    }
+
+    /// Number of pivots the last factorization delayed from a front to its parent (counted
+    /// once per delay, so a pivot delayed twice counts twice).
+    pub fn delayed_pivots(&self) -> usize {
+        self.numeric.delayed
+    }
+
+    /// Number of 2×2 pivots in the last factorization.
+    pub fn two_by_two_pivots(&self) -> usize {
+        self.numeric.off.iter().filter(|v| **v != 0.0).count()
+    }
+}
+
+impl LinearSolver for Multifrontal {
+    fn analyze(&mut self, pattern: &SymmetricPattern) -> Result<(), LinearSolverError> {
+        self.factored = false;
+        self.symbolic = None;
+        self.symbolic = Some(Symbolic::new(pattern, self.ordering)?);
+        Ok(())
+    }
+
+    fn factorize(&mut self, values: &[f64]) -> Result<Inertia, LinearSolverError> {
+        self.factored = false;
+        let sym = self.symbolic.as_ref().ok_or(LinearSolverError::Usage {
+            expected: 0,
+            got: values.len(),
+        })?;
+        if values.len() != sym.nnz {
+            return Err(LinearSolverError::Usage {
+                expected: sym.nnz,
+                got: values.len(),
+            });
+        }
+        if values.iter().any(|v| !v.is_finite()) {
+            return Err(LinearSolverError::Singular);
+        }
+        self.numeric.factorize(sym, values, self.params.threshold)?;
+        let inertia = block_inertia(&self.numeric.diag, &self.numeric.off)
+            .ok_or(LinearSolverError::Singular)?;
+        self.factored = true;
+        Ok(inertia)
+    }
+
+    fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
+        let sym = match (&self.symbolic, self.factored) {
+            (Some(s), true) => s,
+            _ => {
+                return Err(LinearSolverError::Usage {
+                    expected: 0,
+                    got: rhs.len(),
+                })
+            }
+        };
+        if rhs.len() != sym.n {
+            return Err(LinearSolverError::Usage {
+                expected: sym.n,
+                got: rhs.len(),
+            });
+        }
+        self.numeric.solve(sym, rhs);
+        Ok(())
+    }
+}
+
+impl Symbolic {
+    fn new(
+        pattern: &SymmetricPattern,
+        ordering: crate::KktOrdering,
+    ) -> Result<Symbolic, LinearSolverError> {
+        let n = pattern.dim;
+        let analysis = |msg: String| LinearSolverError::Analysis(msg);
+        if pattern.col_ptr.len() != n + 1 || pattern.col_ptr[n] != pattern.row_idx.len() {
+            return Err(analysis("malformed pattern".into()));
+        }
+        let (fwd, sn_begin, sn_row_ptr, sn_rows) = if n == 0 {
+            (Vec::new(), vec![0], vec![0], Vec::new())
+        } else {
+            let sym = SymbolicSparseColMatRef::new_checked(
+                n,
+                n,
+                &pattern.col_ptr,
+                None,
+                &pattern.row_idx,
+            );
+            let faer_ordering = match ordering {
+                crate::KktOrdering::Amd => SymmetricOrdering::Amd,
+                crate::KktOrdering::Natural => SymmetricOrdering::Identity,
+            };
+            let symbolic = factorize_symbolic_cholesky(
+                sym,
+                Side::Upper,
+                faer_ordering,
+                CholeskySymbolicParams {
+                    supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+                    ..Default::default()
+                },
+            )
+            .map_err(|e| analysis(format!("{e:?}")))?;
+            let fwd: Vec<usize> = match symbolic.perm() {
+                Some(p) => p.arrays().0.to_vec(),
+                None => (0..n).collect(),
+            };
+            let mut sn_begin = Vec::new();
+            let mut sn_row_ptr = vec![0];
+            let mut sn_rows = Vec::new();
+            match symbolic.raw() {
+                SymbolicCholeskyRaw::Supernodal(s) => {
+                    sn_begin.extend_from_slice(s.supernode_begin());
+                    for k in 0..s.n_supernodes() {
+                        let start = sn_rows.len();
+                        sn_rows.extend_from_slice(s.supernode(k).pattern());
+                        sn_rows[start..].sort_unstable();
+                        sn_row_ptr.push(sn_rows.len());
+                    }
+                }
+                // faer picks the simplicial structure when `L` has no off-diagonal entry
+                // (a diagonal matrix): one supernode per column.
+                SymbolicCholeskyRaw::Simplicial(s) => {
+                    let (cp, ri) = (s.col_ptr(), s.row_idx());
+                    for j in 0..n {
+                        sn_begin.push(j);
+                        let start = sn_rows.len();
+                        sn_rows.extend(ri[cp[j]..cp[j + 1]].iter().copied().filter(|&r| r > j));
+                        sn_rows[start..].sort_unstable();
+                        sn_row_ptr.push(sn_rows.len());
+                    }
+                }
+            }
+            sn_begin.push(n);
+            (fwd, sn_begin, sn_row_ptr, sn_rows)
+        };
+        let ns = sn_begin.len() - 1;
+        let mut inv = vec![0; n];
+        for (new, &old) in fwd.iter().enumerate() {
+            inv[old] = new;
+        }
+        let mut col_sn = vec![0; n];
+        for s in 0..ns {
+            col_sn[sn_begin[s]..sn_begin[s + 1]].fill(s);
+        }
+        // Assembly tree: the parent holds the first off-diagonal row.
+        let mut parent = vec![usize::MAX; ns];
+        for s in 0..ns {
+            if let Some(&r) = sn_rows[sn_row_ptr[s]..sn_row_ptr[s + 1]].first() {
+                if r < sn_begin[s + 1] {
+                    return Err(analysis("supernode pattern inside its own columns".into()));
+                }
+                parent[s] = col_sn[r];
+            }
+        }
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); ns];
+        for s in 0..ns {
+            if parent[s] != usize::MAX {
+                children[parent[s]].push(s);
+            }
+        }
+        let n_children = children.iter().map(Vec::len).collect();
+        let is_root: Vec<bool> = parent.iter().map(|&p| p == usize::MAX).collect();
+        let mut postorder = Vec::with_capacity(ns);
+        let mut stack: Vec<(usize, usize)> = Vec::new();
+        for root in (0..ns).filter(|&s| is_root[s]) {
+            stack.push((root, 0));
+            while let Some(&mut (s, ref mut next)) = stack.last_mut() {
+                if *next < children[s].len() {
+                    let c = children[s][*next];
+                    *next += 1;
+                    stack.push((c, 0));
+                } else {
+                    postorder.push(s);
+                    stack.pop();
+                }
+            }
+        }
+        if postorder.len() != ns {
+            return Err(analysis("the assembly tree has a cycle".into()));
+        }
+        // The permuted lower triangle, by column, with the source positions.
+        let nnz = pattern.nnz();
+        let mut count = vec![0usize; n + 1];
+        let mut entries = Vec::with_capacity(nnz);
+        for j in 0..n {
+            for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
+                let i = pattern.row_idx[k];
+                let (pi, pj) = (inv[i], inv[j]);
+                let (row, col) = (pi.max(pj), pi.min(pj));
+                count[col + 1] += 1;
+                entries.push((row, col, k));
+            }
+        }
+        for j in 0..n {
+            count[j + 1] += count[j];
+        }
+        let a_ptr = count.clone();
+        let mut next = count;
+        let mut a_row = vec![0; nnz];
+        let mut a_src = vec![0; nnz];
+        for (row, col, k) in entries {
+            a_row[next[col]] = row;
+            a_src[next[col]] = k;
+            next[col] += 1;
+        }
+        // Every entry must fall inside its supernode's front (checks the conventions above).
+        let mut mark = vec![usize::MAX; n];
+        for s in 0..ns {
+            for r in &sn_rows[sn_row_ptr[s]..sn_row_ptr[s + 1]] {
+                mark[*r] = s;
+            }
+            for c in sn_begin[s]..sn_begin[s + 1] {
+                mark[c] = s;
+            }
+            for c in sn_begin[s]..sn_begin[s + 1] {
+                for &r in &a_row[a_ptr[c]..a_ptr[c + 1]] {
+                    if mark[r] != s {
+                        return Err(analysis(format!(
+                            "entry ({r}, {c}) outside the structure of supernode {s}"
+                        )));
+                    }
+                }
+            }
+        }
+        Ok(Symbolic {
+            n,
+            nnz,
+            fwd,
+            sn_begin,
+            sn_row_ptr,
+            sn_rows,
+            n_children,
+            is_root,
+            postorder,
+            a_ptr,
+            a_row,
+            a_src,
+        })
+    }
+}
+
+/// Outcome of a pivot search at one step of a front.
+enum Pivot {
+    One(usize),
+    Two(usize, usize),
+    /// No candidate passes the threshold test (only outside a root front).
+    None,
+}
+
+/// Dense partial LDLᵀ of the `nfs` fully summed columns of the `nf × nf` column-major
+/// `front` (fully summed block stored in full, the rest in its lower triangle), with
+/// threshold pivoting. Pivots are moved to the leading positions (the same swaps applied to
+/// `rows`); their `L` overwrites the columns, `D` is appended to `diag`/`off`. Returns the
+/// number of eliminated pivots; the remaining fully summed columns are delayed.
+fn factor_front(
+    front: &mut [f64],
+    rows: &mut [usize],
+    nf: usize,
+    nfs: usize,
+    u: f64,
+    is_root: bool,
+    diag: &mut Vec<f64>,
+    off: &mut Vec<f64>,
+) -> Result<usize, LinearSolverError> {
+    let at = |i: usize, j: usize| i + j * nf;
+    let mut k = 0;
+    while k < nfs {
+        let mut choice = Pivot::None;
+        // Threshold search over the remaining fully summed candidates.
+        for j in k..nfs {
+            let col = &front[at(0, j)..at(nf, j)];
+            let mut gamma = 0.0f64;
+            let (mut r, mut ar) = (usize::MAX, 0.0f64);
+            for (i, v) in col.iter().enumerate().skip(k) {
+                if i == j {
+                    continue;
+                }
+                let a = v.abs();
+                gamma = gamma.max(a);
+                if i < nfs && a > ar {
+                    ar = a;
+                    r = i;
+                }
+            }
+            let ajj = col[j].abs();
+            if gamma == 0.0 && ajj == 0.0 {
+                // A zero column of the remaining matrix: singular.
+                return Err(LinearSolverError::Singular);
+            }
+            if ajj > ZERO_PIVOT && ajj >= u * gamma {
+                choice = Pivot::One(j);
+                break;
+            }
+            if r != usize::MAX && two_by_two_passes(front, nf, k, j, r, u) {
+                choice = Pivot::Two(j, r);
+                break;
+            }
+        }
+        if let Pivot::None = choice {
+            if !is_root {
+                break;
+            }
+            choice = bunch_kaufman(front, nf, k);
+        }
+        match choice {
+            Pivot::One(j) => {
+                swap_symmetric(front, rows, nf, nfs, k, j);
+                let d = front[at(k, k)];
+                if !(d.abs() > ZERO_PIVOT) || !d.is_finite() {
+                    return Err(LinearSolverError::Singular);
+                }
+                eliminate_one(front, nf, nfs, k, d);
+                diag.push(d);
+                off.push(0.0);
+                k += 1;
+            }
+            Pivot::Two(j, r) => {
+                swap_symmetric(front, rows, nf, nfs, k, j);
+                let r = if r == k { j } else { r };
+                swap_symmetric(front, rows, nf, nfs, k + 1, r);
+                let (a, b, c) = (
+                    front[at(k, k)],
+                    front[at(k + 1, k)],
+                    front[at(k + 1, k + 1)],
+                );
+                let det = a * c - b * b;
+                if !(det.abs() > ZERO_PIVOT) || !det.is_finite() || b == 0.0 {
+                    return Err(LinearSolverError::Singular);
+                }
+                eliminate_two(front, nf, nfs, k, a, b, c, det);
+                diag.extend_from_slice(&[a, c]);
+                off.extend_from_slice(&[b, 0.0]);
+                k += 2;
+            }
+            Pivot::None => return Err(LinearSolverError::Singular),
+        }
+    }
+    Ok(k)
+}
+
+/// MA57's 2×2 test for the pivot `(j, r)` at step `k`.
+fn two_by_two_passes(front: &[f64], nf: usize, k: usize, j: usize, r: usize, u: f64) -> bool {
+    let at = |i: usize, c: usize| i + c * nf;
+    let (a, b, c) = (front[at(j, j)], front[at(r, j)], front[at(r, r)]);
+    let det = a * c - b * b;
+    if b == 0.0 || !(det.abs() > ZERO_PIVOT) || !det.is_finite() {
+        return false;
+    }
+    let max_except = |col: usize| {
+        front[at(k, col)..at(nf, col)]
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| i + k != j && i + k != r)
+            .fold(0.0f64, |m, (_, v)| m.max(v.abs()))
+    };
+    let (gj, gr) = (max_except(j), max_except(r));
+    let adet = det.abs();
+    (c.abs() * gj + b.abs() * gr) * u <= adet && (b.abs() * gj + a.abs() * gr) * u <= adet
+}
+
+/// The Bunch–Kaufman pivot for column `k` of the remaining (fully summed) matrix.
+fn bunch_kaufman(front: &[f64], nf: usize, k: usize) -> Pivot {
+    let at = |i: usize, c: usize| i + c * nf;
+    let col_max_except = |col: usize, skip: usize| {
+        let mut best = (usize::MAX, 0.0f64);
+        for i in k..nf {
+            let v = front[at(i, col)].abs();
+            if i != skip && v > best.1 {
+                best = (i, v);
+            }
+        }
+        best
+    };
+    let akk = front[at(k, k)].abs();
+    let (r, lambda) = col_max_except(k, k);
+    if r == usize::MAX || akk >= BK_ALPHA * lambda {
+        return Pivot::One(k);
+    }
+    let (_, sigma) = col_max_except(r, r);
+    if akk * sigma >= BK_ALPHA * lambda * lambda {
+        Pivot::One(k)
+    } else if front[at(r, r)].abs() >= BK_ALPHA * sigma {
+        Pivot::One(r)
+    } else {
+        Pivot::Two(k, r)
+    }
+}
+
+/// Symmetric exchange of fully summed positions `a` and `b`.
+fn swap_symmetric(
+    front: &mut [f64],
+    rows: &mut [usize],
+    nf: usize,
+    nfs: usize,
+    a: usize,
+    b: usize,
+) {
+    if a == b {
+        return;
+    }
+    let (a, b) = (a.min(b), a.max(b));
+    // Columns a and b over all rows.
+    let (left, right) = front.split_at_mut(b * nf);
+    left[a * nf..(a + 1) * nf].swap_with_slice(&mut right[..nf]);
+    // Rows a and b over the panel columns.
+    for c in 0..nfs {
+        front.swap(a + c * nf, b + c * nf);
+    }
+    rows.swap(a, b);
+}
+
+/// Eliminates the 1×1 pivot `d` at `k`: column `k` becomes `L`, the remaining panel
+/// columns are updated (the contribution block is updated later, in one product).
+fn eliminate_one(front: &mut [f64], nf: usize, nfs: usize, k: usize, d: f64) {
+    let (left, right) = front.split_at_mut((k + 1) * nf);
+    let lk = &mut left[k * nf..(k + 1) * nf];
+    let inv = 1.0 / d;
+    for v in &mut lk[k + 1..] {
+        *v *= inv;
+    }
+    for c in k + 1..nfs {
+        let col = &mut right[(c - k - 1) * nf..(c - k) * nf];
+        let f = lk[c] * d;
+        if f == 0.0 {
+            continue;
+        }
+        for (x, l) in col[k + 1..].iter_mut().zip(&lk[k + 1..]) {
+            *x -= l * f;
+        }
+    }
+}
+
+/// Eliminates the 2×2 pivot `[[a, b], [b, c]]` (determinant `det`) at `k, k + 1`.
+#[allow(clippy::too_many_arguments)]
+fn eliminate_two(
+    front: &mut [f64],
+    nf: usize,
+    nfs: usize,
+    k: usize,
+    a: f64,
+    b: f64,
+    c: f64,
+    det: f64,
+) {
+    let (left, right) = front.split_at_mut((k + 2) * nf);
+    let (l0, l1) = left[k * nf..(k + 2) * nf].split_at_mut(nf);
+    for i in k + 2..nf {
+        let (x, y) = (l0[i], l1[i]);
+        l0[i] = (c * x - b * y) / det;
+        l1[i] = (a * y - b * x) / det;
+    }
+    l0[k + 1] = 0.0;
+    for cc in k + 2..nfs {
+        let col = &mut right[(cc - k - 2) * nf..(cc - k - 1) * nf];
+        let (p, q) = (l0[cc], l1[cc]);
+        let (f0, f1) = (a * p + b * q, b * p + c * q);
+        if f0 == 0.0 && f1 == 0.0 {
+            continue;
+        }
+        for i in k + 2..nf {
+            col[i] -= l0[i] * f0 + l1[i] * f1;
+        }
+    }
+}
+
+impl Numeric {
+    fn factorize(
+        &mut self,
+        sym: &Symbolic,
+        values: &[f64],
+        u: f64,
+    ) -> Result<(), LinearSolverError> {
+        let n = sym.n;
+        let ns = sym.postorder.len();
+        self.pos.clear();
+        self.pos.resize(n, usize::MAX);
+        self.diag.clear();
+        self.off.clear();
+        self.stack.clear();
+        self.delayed = 0;
+        self.nodes.resize_with(ns, NodeFactor::default);
+        let result = (|| {
+            for (step, &s) in sym.postorder.iter().enumerate() {
+                self.factor_node(sym, values, u, s, step)?;
+            }
+            Ok(())
+        })();
+        // Leave `pos` clean for the next call even after a failure.
+        self.pos.iter_mut().for_each(|p| *p = usize::MAX);
+        result
+    }
+
+    fn factor_node(
+        &mut self,
+        sym: &Symbolic,
+        values: &[f64],
+        u: f64,
+        s: usize,
+        step: usize,
+    ) -> Result<(), LinearSolverError> {
+        let kids = self.stack.len() - sym.n_children[s];
+        let mut node = std::mem::take(&mut self.nodes[step]);
+        let rows = &mut node.rows;
+        rows.clear();
+        for cb in &self.stack[kids..] {
+            rows.extend_from_slice(&cb.rows[..cb.n_delayed]);
+        }
+        let (b, e) = (sym.sn_begin[s], sym.sn_begin[s + 1]);
+        rows.extend(b..e);
+        let nfs = rows.len();
+        rows.extend_from_slice(&sym.sn_rows[sym.sn_row_ptr[s]..sym.sn_row_ptr[s + 1]]);
+        let nf = rows.len();
+        for (p, &g) in rows.iter().enumerate() {
+            self.pos[g] = p;
+        }
+        let front = &mut self.front;
+        front.clear();
+        front.resize(nf * nf, 0.0);
+        // Original entries of the supernode's columns (local row >= local column).
+        for c in b..e {
+            let lc = self.pos[c];
+            for k in sym.a_ptr[c]..sym.a_ptr[c + 1] {
+                let lr = self.pos[sym.a_row[k]];
+                front[lr + lc * nf] += values[sym.a_src[k]];
+            }
+        }
+        // Extend-add of the children's contribution blocks into the lower triangle.
+        for cb in self.stack.drain(kids..) {
+            let m = cb.rows.len();
+            for q in 0..m {
+                let lq = self.pos[cb.rows[q]];
+                for p in q..m {
+                    let lp = self.pos[cb.rows[p]];
+                    let (hi, lo) = (lp.max(lq), lp.min(lq));
+                    front[hi + lo * nf] += cb.values[p + q * m];
+                }
+            }
+        }
+        // Mirror the fully summed block into its upper triangle.
+        for c in 0..nfs {
+            for r in c + 1..nfs {
+                front[c + r * nf] = front[r + c * nf];
+            }
+        }
+        node.pivot_offset = self.diag.len();
+        let ne = factor_front(
+            front,
+            rows,
+            nf,
+            nfs,
+            u,
+            sym.is_root[s],
+            &mut self.diag,
+            &mut self.off,
+        );
+        for &g in rows.iter() {
+            self.pos[g] = usize::MAX;
+        }
+        let ne = ne?;
+        if sym.is_root[s] && ne < nfs {
+            return Err(LinearSolverError::Singular);
+        }
+        self.delayed += nfs - ne;
+        // Schur complement of the contribution block: C -= L₂ D L₂ᵀ (lower triangle).
+        let nc = nf - nfs;
+        if nc > 0 && ne > 0 {
+            let work = &mut self.work;
+            work.clear();
+            work.resize(nc * ne, 0.0);
+            let (l_part, c_part) = front.split_at_mut(nfs * nf);
+            let mut k = 0;
+            while k < ne {
+                let d = self.diag[node.pivot_offset + k];
+                let o = self.off[node.pivot_offset + k];
+                if o != 0.0 {
+                    let d2 = self.diag[node.pivot_offset + k + 1];
+                    for i in 0..nc {
+                        let (x, y) = (l_part[nfs + i + k * nf], l_part[nfs + i + (k + 1) * nf]);
+                        work[i + k * nc] = d * x + o * y;
+                        work[i + (k + 1) * nc] = o * x + d2 * y;
+                    }
+                    k += 2;
+                } else {
+                    for i in 0..nc {
+                        work[i + k * nc] = d * l_part[nfs + i + k * nf];
+                    }
+                    k += 1;
+                }
+            }
+            let l2 = MatRef::from_column_major_slice_with_stride(&l_part[nfs..], nc, ne, nf);
+            let w = MatRef::from_column_major_slice(work, nc, ne);
+            let c = MatMut::from_column_major_slice_with_stride_mut(&mut c_part[nfs..], nc, nc, nf);
+            tri_matmul(
+                c,
+                BlockStructure::TriangularLower,
+                Accum::Add,
+                w,
+                BlockStructure::Rectangular,
+                l2.transpose(),
+                BlockStructure::Rectangular,
+                -1.0,
+                Par::Seq,
+            );
+        }
+        // The contribution block for the parent: delayed pivots first, then the rest.
+        if !sym.is_root[s] {
+            let m = nf - ne;
+            let mut values_cb = vec![0.0; m * m];
+            for q in 0..m {
+                let src = &front[(ne + q) * nf + ne..(ne + q + 1) * nf];
+                values_cb[q * m + q..(q + 1) * m].copy_from_slice(&src[q..]);
+            }
+            self.stack.push(Contribution {
+                rows: rows[ne..].to_vec(),
+                n_delayed: nfs - ne,
+                values: values_cb,
+            });
+        }
+        node.ne = ne;
+        node.l.clear();
+        node.l.extend_from_slice(&front[..ne * nf]);
+        self.nodes[step] = node;
+        Ok(())
+    }
+
+    fn solve(&mut self, sym: &Symbolic, rhs: &mut [f64]) {
+        let x = &mut self.x;
+        x.clear();
+        x.extend(sym.fwd.iter().map(|&old| rhs[old]));
+        let w = &mut self.local;
+        // Forward substitution with L, then D⁻¹, front by front.
+        for node in &self.nodes {
+            let nf = node.rows.len();
+            let ne = node.ne;
+            if ne == 0 {
+                continue;
+            }
+            w.clear();
+            w.extend(node.rows.iter().map(|&g| x[g]));
+            for k in 0..ne {
+                let xk = w[k];
+                if xk != 0.0 {
+                    let col = &node.l[k * nf..(k + 1) * nf];
+                    for i in k + 1..nf {
+                        w[i] -= col[i] * xk;
+                    }
+                }
+            }
+            let mut k = 0;
+            while k < ne {
+                let d = self.diag[node.pivot_offset + k];
+                let o = self.off[node.pivot_offset + k];
+                if o != 0.0 {
+                    let c = self.diag[node.pivot_offset + k + 1];
+                    let det = d * c - o * o;
+                    let (p, q) = (w[k], w[k + 1]);
+                    w[k] = (c * p - o * q) / det;
+                    w[k + 1] = (d * q - o * p) / det;
+                    k += 2;
+                } else {
+                    w[k] /= d;
+                    k += 1;
+                }
+            }
+            for (&g, v) in node.rows.iter().zip(w.iter()) {
+                x[g] = *v;
+            }
+        }
+        // Backward substitution with Lᵀ.
+        for node in self.nodes.iter().rev() {
+            let nf = node.rows.len();
+            let ne = node.ne;
+            if ne == 0 {
+                continue;
+            }
+            w.clear();
+            w.extend(node.rows.iter().map(|&g| x[g]));
+            for k in (0..ne).rev() {
+                let col = &node.l[k * nf..(k + 1) * nf];
+                let dot: f64 = col[k + 1..]
+                    .iter()
+                    .zip(&w[k + 1..])
+                    .map(|(l, v)| l * v)
+                    .sum();
+                w[k] -= dot;
+            }
+            for (&g, v) in node.rows[..ne].iter().zip(w.iter()) {
+                x[g] = *v;
+            }
+        }
+        for (new, &old) in sym.fwd.iter().enumerate() {
+            rhs[old] = x[new];
+        }
+    }
+}

@@ -1,0 +1,122 @@
+//! Symmetric equilibration: `D A D` with a positive diagonal `D` chosen so that every row of
+//! the scaled matrix has infinity norm close to 1 (Ruiz 2001, "A scaling algorithm to
+//! equilibrate both rows and columns norms in matrices", symmetric variant).
+//!
+//! By Sylvester's law of inertia `D A D` has the inertia of `A`, and `A x = b` is solved as
+//! `(D A D) y = D b`, `x = D y`. Equilibration makes a pivot threshold (relative to the
+//! largest entry of a column) meaningful on a matrix whose entries span many orders of
+//! magnitude, as KKT matrices of badly scaled NLPs do.
+
+use super::{Inertia, LinearSolver, LinearSolverError, SymmetricPattern};
+
+/// Ruiz's symmetric infinity-norm equilibration of the matrix with upper-triangle `values`
+/// in `pattern`: at most `sweeps` passes of `d_i ← d_i / sqrt(max_j |d_i a_ij d_j|)`, stopping
+/// early once every nonzero row norm lies within 10 % of 1. Rows that are entirely zero
+/// keep `d_i = 1`. Returns `d` (length `pattern.dim`), every entry finite and positive when
+/// the values are finite.
+pub fn ruiz_scaling(pattern: &SymmetricPattern, values: &[f64], sweeps: usize) -> Vec<f64> {
+    let n = pattern.dim;
+    let mut d = vec![1.0; n];
+    let mut row_max = vec![0.0f64; n];
+    for _ in 0..sweeps {
+        row_max.iter_mut().for_each(|r| *r = 0.0);
+        for j in 0..n {
+            for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
+                let i = pattern.row_idx[k];
+                let a = (d[i] * values[k] * d[j]).abs();
+                row_max[i] = row_max[i].max(a);
+                row_max[j] = row_max[j].max(a);
+            }
+        }
+        let mut converged = true;
+        for (di, &r) in d.iter_mut().zip(&row_max) {
+            if r > 0.0 && r.is_finite() {
+                if (1.0 - r).abs() > 0.1 {
+                    converged = false;
+                }
+                *di /= r.sqrt();
+            }
+        }
+        if converged {
+            break;
+        }
+    }
+    d
+}
+
+/// Any [`LinearSolver`] applied to the Ruiz-equilibrated matrix `D A D`
+/// ([`ruiz_scaling`], recomputed at every factorization), solving unscaled through `D`.
+/// The reported inertia is that of `A` (Sylvester).
+pub struct Scaled<S> {
+    inner: S,
+    sweeps: usize,
+    pattern: Option<SymmetricPattern>,
+    scaled: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl<S: LinearSolver> Scaled<S> {
+    /// Wraps `inner`, equilibrating with at most `sweeps` Ruiz passes (10 is plenty: each
+    /// pass takes the square root of the remaining imbalance).
+    pub fn new(inner: S, sweeps: usize) -> Scaled<S> {
+        Scaled {
+            inner,
+            sweeps,
+            pattern: None,
+            scaled: Vec::new(),
+            d: Vec::new(),
+        }
+    }
+
+    /// The scaling `d` of the last factorization (empty before the first).
+    pub fn scaling(&self) -> &[f64] {
+        &self.d
+    }
+}
+
+impl<S: LinearSolver> LinearSolver for Scaled<S> {
+    fn analyze(&mut self, pattern: &SymmetricPattern) -> Result<(), LinearSolverError> {
+        self.inner.analyze(pattern)?;
+        self.pattern = Some(pattern.clone());
+        self.d.clear();
+        Ok(())
+    }
+
+    fn factorize(&mut self, values: &[f64]) -> Result<Inertia, LinearSolverError> {
+        let pattern = self.pattern.as_ref().ok_or(LinearSolverError::Usage {
+            expected: 0,
+            got: values.len(),
+        })?;
+        if values.len() != pattern.nnz() {
+            return Err(LinearSolverError::Usage {
+                expected: pattern.nnz(),
+                got: values.len(),
+            });
+        }
+        if values.iter().any(|v| !v.is_finite()) {
+            return Err(LinearSolverError::Singular);
+        }
+        self.d = ruiz_scaling(pattern, values, self.sweeps);
+        self.scaled.clear();
+        for j in 0..pattern.dim {
+            for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
+                let i = pattern.row_idx[k];
+                self.scaled.push(self.d[i] * values[k] * self.d[j]);
+            }
+        }
+        self.inner.factorize(&self.scaled)
+    }
+
+    fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
+        if rhs.len() != self.d.len() {
+            return Err(LinearSolverError::Usage {
+                expected: self.d.len(),
+                got: rhs.len(),
+            });
+        }
+        rhs.iter_mut().zip(&self.d).for_each(|(b, d)| *b *= d);
+        self.inner.solve(rhs)?;
+        rhs.iter_mut().zip(&self.d).for_each(|(x, d)| *x *= d);
+        Ok(())
+    }
+}
