@@ -11,7 +11,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::canvas::{write_figure, Area};
-use super::style::{finite, label_font, note_font, padded, series_color, tick, title_font};
+use super::style::{finite, note_font, padded, series_color, style_axes, tick, title_font};
 use super::table::{write_csv, Field};
 use super::{FigureError, FigureFiles};
 
@@ -132,17 +132,15 @@ fn draw_objective(area: &Area, points: &[ConvergencePoint]) -> Result<(), Figure
         .x_label_area_size(40)
         .y_label_area_size(75)
         .build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)?;
-    chart
-        .configure_mesh()
-        .x_desc("iteration")
-        .y_desc("objective")
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
-        .label_style(label_font())
-        .axis_desc_style(label_font())
-        .light_line_style(TRANSPARENT)
-        .bold_line_style(RGBColor(225, 225, 225))
-        .draw()?;
+    style_axes(
+        chart
+            .configure_mesh()
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v)),
+        "iteration",
+        "objective",
+    )
+    .draw()?;
     shade_restoration(&mut chart, points, (y_lo, y_hi))?;
     let c = series_color(0);
     chart.draw_series(LineSeries::new(
@@ -197,17 +195,15 @@ fn draw_infeasibility(area: &Area, points: &[ConvergencePoint]) -> Result<(), Fi
         .x_label_area_size(40)
         .y_label_area_size(75)
         .build_cartesian_2d(x_lo..x_hi, (floor..top).log_scale())?;
-    chart
-        .configure_mesh()
-        .x_desc("iteration")
-        .y_desc("infeasibility")
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| format!("{v:.0e}"))
-        .label_style(label_font())
-        .axis_desc_style(label_font())
-        .light_line_style(TRANSPARENT)
-        .bold_line_style(RGBColor(225, 225, 225))
-        .draw()?;
+    style_axes(
+        chart
+            .configure_mesh()
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| format!("{v:.0e}")),
+        "iteration",
+        "infeasibility",
+    )
+    .draw()?;
     shade_restoration(&mut chart, points, (floor, top))?;
     let clamp = |v: f64| v.max(floor);
     for (k, (name, get)) in [

@@ -12,7 +12,7 @@ use plotters::prelude::*;
 
 use super::canvas::{write_figure, Area};
 use super::style::{
-    finite, increasing, label_font, note_font, padded, series_color, tick, title_font,
+    finite, increasing, label_font, note_font, padded, series_color, style_axes, tick, title_font,
 };
 use super::table::{write_csv, Field};
 use super::{FigureError, FigureFiles};
@@ -185,17 +185,15 @@ fn draw_panel(
         .x_label_area_size(38)
         .y_label_area_size(65)
         .build_cartesian_2d(t.0..t.1, y_lo..y_hi)?;
-    chart
-        .configure_mesh()
-        .x_desc("t [s]")
-        .y_desc(format!("{name} [{unit}]"))
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
-        .label_style(label_font())
-        .axis_desc_style(label_font())
-        .light_line_style(TRANSPARENT)
-        .bold_line_style(RGBColor(225, 225, 225))
-        .draw()?;
+    style_axes(
+        chart
+            .configure_mesh()
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v)),
+        "t [s]",
+        &format!("{name} [{unit}]"),
+    )
+    .draw()?;
 
     if q == Quantity::Power && y_lo < 0.0 {
         chart.draw_series(std::iter::once(PathElement::new(

@@ -15,7 +15,7 @@ use plotters::prelude::*;
 use plotters::coord::types::RangedCoordf64;
 
 use super::canvas::{write_figure, Area, Canvas};
-use super::style::{finite, label_font, series_color, tick, title_font, GROUND};
+use super::style::{finite, label_font, series_color, style_axes, tick, title_font, GROUND};
 use super::table::{write_csv, Field};
 use super::{FigureError, FigureFiles};
 
@@ -403,17 +403,15 @@ fn draw_panel(
     let (px, py) = measure(z)?.plotting_area().get_pixel_range();
     let zr = equal_scale_z(x, z, (px.end - px.start) as u32, (py.end - py.start) as u32);
     let mut chart = measure(zr)?;
-    chart
-        .configure_mesh()
-        .x_desc("x [m]")
-        .y_desc("z [m]")
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
-        .label_style(label_font())
-        .axis_desc_style(label_font())
-        .light_line_style(TRANSPARENT)
-        .bold_line_style(RGBColor(225, 225, 225))
-        .draw()?;
+    style_axes(
+        chart
+            .configure_mesh()
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v)),
+        "x [m]",
+        "z [m]",
+    )
+    .draw()?;
 
     // Ground.
     chart.draw_series(std::iter::once(PathElement::new(

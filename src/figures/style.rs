@@ -1,7 +1,10 @@
 //! The figures' shared look: fonts, the colours of the compared models, tick formatting, and
 //! the input checks every figure applies to its numbers.
 
-use plotters::style::{IntoFont, RGBColor, TextStyle};
+use plotters::chart::MeshStyle;
+use plotters::coord::ranged1d::Ranged;
+use plotters::prelude::DrawingBackend;
+use plotters::style::{IntoFont, RGBColor, TextStyle, TRANSPARENT};
 
 use super::canvas::FONT;
 use super::FigureError;
@@ -38,6 +41,21 @@ pub(crate) fn label_font() -> TextStyle<'static> {
 /// Small annotations.
 pub(crate) fn note_font() -> TextStyle<'static> {
     (FONT, 13).into_font().into()
+}
+
+/// The axes of every panel: the two descriptions, the label fonts and a light major grid
+/// (no minor grid). Tick formatters stay with the caller, which knows its scale.
+pub(crate) fn style_axes<'m, 'a, 'b, X: Ranged, Y: Ranged, DB: DrawingBackend>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+    x_desc: &str,
+    y_desc: &str,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB> {
+    mesh.x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(label_font())
+        .axis_desc_style(label_font())
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(225, 225, 225))
 }
 
 /// A tick label: up to 4 significant digits, no trailing zeros, scientific outside 1e-3..1e5.
