@@ -2,8 +2,15 @@
 //! trajectory with the hand-written [`crate::reference`] physics (not the generated functions,
 //! not the NLP's rows) and reports the largest violation of each family.
 //!
-//! Violations are in the units of the constraint (m, rad, N, N m, m/s); a satisfied
-//! inequality contributes 0. Models the reference does not know get the model-independent
+//! Violations are in the units of the constraint (m, rad, N, N m, m/s, kg m/s); a satisfied
+//! inequality contributes 0.
+//!
+//! Variants (`crate::variant`): the force-implicit spine is checked with the spring force
+//! `k_s (l_rest - l_s)` at each node (plus the lock force on the locked intervals); a plastic lock with the pre-impact velocity `Qd-` recovered from the stored states by
+//! the reference physics (the interval's velocity trapezoid solved for its end velocity), then
+//! the interval's position trapezoid, the impact map `M(Q) (Qd+ - Qd-) = 0` off the spine row,
+//! the torso's linear momentum across the lock (`impact_momentum`), and the spine moving into
+//! its stop before the lock. Models the reference does not know get the model-independent
 //! families only (forces, joint ranges and speeds, spine locks and spring) and a note.
 
 use crate::config::SpringMode;
@@ -82,6 +89,153 @@ impl Tally {
     }
 }
 
+/// The spine force acting on interval `k` at node `node`: the input `F_s`, or for the
+/// force-implicit model the spring's own force `k_s (l_rest - l_s)` at that node (it always
+/// acts, preloaded while locked) plus a locked interval's stored lock force.
+fn spine_force(jump: &Jump, t: &Trajectory, k: usize, node: usize) -> f64 {
+    match (jump.spine, t.spring) {
+        (Some(s), Some([k_s, l_rest])) if s.implicit => {
+            let lock = if jump.schedule.spring_interval(k) {
+                0.0
+            } else {
+                t.spring_force[k]
+            };
+            k_s * (l_rest - t.q_body[node][s.coordinate]) + lock
+        }
+        _ => t.spring_force[k],
+    }
+}
+
+/// Variant `free-times`: the time step of each phase as the trajectory implies it (least
+/// squares of both trapezoid rows over the phase's intervals, with the reference
+/// accelerations), checked against the step bounds and the fixed events' durations. The
+/// dynamics family then checks every trapezoid row with these steps, so a trajectory whose
+/// intervals in one phase disagree on the step fails there.
+fn implied_steps(
+    jump: &Jump,
+    t: &Trajectory,
+    body: Body,
+    p: &Params,
+    scale: &crate::transcription::TimeScale,
+    tally: &mut Tally,
+) -> Vec<f64> {
+    let ts = scale.time_step;
+    let mut steps = Vec::new();
+    let mut phase_steps = Vec::new();
+    for &(first, len, _) in &scale.phases {
+        let (mut num, mut den) = (0.0, 0.0);
+        for k in first..first + len {
+            let (a, b) = (k, k + 1);
+            let acc = |node: usize| {
+                body.acceleration(
+                    p,
+                    &t.q_body[node],
+                    &t.qd_body[node],
+                    &t.q_legs[node],
+                    &t.forces[k],
+                    spine_force(jump, t, k, node),
+                )
+            };
+            let (acc_a, acc_b) = (acc(a), acc(b));
+            for i in 0..body.n() {
+                let (dq, sq) = (
+                    t.q_body[b][i] - t.q_body[a][i],
+                    0.5 * (t.qd_body[a][i] + t.qd_body[b][i]),
+                );
+                let (dv, sv) = (
+                    t.qd_body[b][i] - t.qd_body[a][i],
+                    0.5 * (acc_a[i] + acc_b[i]),
+                );
+                num += dq * sq + dv * sv;
+                den += sq * sq + sv * sv;
+            }
+        }
+        let h = if den > 0.0 { num / den } else { ts };
+        let [lo, hi] = crate::variant::FREE_STEP_RANGE;
+        tally.range("design_bounds", first, h, lo * ts, hi * ts);
+        phase_steps.push((first, len, h));
+        steps.extend(std::iter::repeat_n(h, len));
+    }
+    let sch = &jump.schedule;
+    let fixed = [0, sch.liftoff, sch.n_intervals];
+    for w in fixed.windows(2) {
+        let total: f64 = phase_steps
+            .iter()
+            .filter(|(first, _, _)| *first >= w[0] && *first < w[1])
+            .map(|(_, len, h)| *len as f64 * h)
+            .sum();
+        tally.eq("schedule", w[0], total - (w[1] - w[0]) as f64 * ts);
+    }
+    steps
+}
+
+/// The end velocity `v` of an interval that solves its velocity trapezoid
+/// `v = qd_a + ts/2 (acc_a + acc_b(v))` (fixed-point iteration: `ts/2 d acc/d qd` is small
+/// for these bodies; stops at a change below 1e-15 m/s or after 100 rounds).
+pub fn pre_impact_velocity(
+    qd_a: &[f64],
+    acc_a: &[f64],
+    ts: f64,
+    acc_b: impl Fn(&[f64]) -> Vec<f64>,
+) -> Vec<f64> {
+    let step = |v: &[f64]| -> Vec<f64> {
+        let ab = acc_b(v);
+        (0..qd_a.len())
+            .map(|i| qd_a[i] + ts / 2.0 * (acc_a[i] + ab[i]))
+            .collect()
+    };
+    let mut v = step(qd_a);
+    for _ in 0..100 {
+        let next = step(&v);
+        let change = next
+            .iter()
+            .zip(&v)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        v = next;
+        if change < 1e-15 || change.is_nan() {
+            break;
+        }
+    }
+    v
+}
+
+/// The plastic lock at node `k`: `M (Qd+ - Qd-)` vanishes off the spine row, the torso's
+/// linear momentum is unchanged, and the spine moved into its stop.
+#[allow(clippy::too_many_arguments)]
+fn check_impact(
+    tally: &mut Tally,
+    body: Body,
+    p: &Params,
+    s: crate::transcription::SpineSetup,
+    k: usize,
+    q: &[f64],
+    qd_minus: &[f64],
+    qd_plus: &[f64],
+) {
+    let n = body.n();
+    let m = body.mass_matrix(p, q);
+    for i in (0..n).filter(|&i| i != s.coordinate) {
+        let r: f64 = (0..n)
+            .map(|j| m[i * n + j] * (qd_plus[j] - qd_minus[j]))
+            .sum();
+        tally.eq("impact", k, r);
+    }
+    let (before, after) = (
+        body.linear_momentum(p, q, qd_minus),
+        body.linear_momentum(p, q, qd_plus),
+    );
+    for d in 0..2 {
+        tally.eq("impact_momentum", k, after[d] - before[d]);
+    }
+    let toward = if s.lock_final >= s.lock_initial {
+        1.0
+    } else {
+        -1.0
+    };
+    tally.add("impact", k, -toward * qd_minus[s.coordinate]);
+}
+
 /// Check a trajectory of `jump` against the spec.
 pub fn check(jump: &Jump, t: &Trajectory) -> CheckReport {
     let info = jump.model.info();
@@ -97,6 +251,18 @@ pub fn check(jump: &Jump, t: &Trajectory) -> CheckReport {
     let mut unchecked = Vec::new();
     let n_int = sch.n_intervals;
     let spring = t.spring;
+    // The time step of every interval (variant free-times: as the trajectory implies it).
+    let steps: Vec<f64> = match (&jump.layout.time_scale, body) {
+        (None, _) => vec![ts; n_int],
+        (Some(scale), Some(body)) => implied_steps(jump, t, body, &p, scale, &mut tally),
+        (Some(_), None) => {
+            unchecked.push(format!(
+                "time steps: the reference physics does not know model {}, the nominal step is used",
+                info.name
+            ));
+            vec![ts; n_int]
+        }
+    };
 
     // Inputs and joints (model-independent).
     let bounds = jump.joint_bounds();
@@ -108,7 +274,7 @@ pub fn check(jump: &Jump, t: &Trajectory) -> CheckReport {
     for k in 0..n_int {
         for j in 0..4 {
             let dq = t.q_legs[k + 1][j] - t.q_legs[k][j];
-            tally.add("joint_speed", k, dq.abs() - lim.qdot_max * ts);
+            tally.add("joint_speed", k, dq.abs() - lim.qdot_max * steps[k]);
         }
         let f = t.forces[k];
         let fore = sch.fore_stance_interval(k);
@@ -125,8 +291,19 @@ pub fn check(jump: &Jump, t: &Trajectory) -> CheckReport {
     }
 
     // Spine locks, Hooke's law, spring design.
+    let implicit = jump.spine.is_some_and(|s| s.implicit);
     if let Some(s) = jump.spine {
         let c = s.coordinate;
+        // Variant free-lsmin: l_s,min is the trajectory's initial spine length, within bounds.
+        let lock_initial = match jump.mechanics.free_lock_initial {
+            Some([dlo, dhi]) => {
+                let l0 = t.q_body[0][c];
+                tally.range("design_bounds", 0, l0, dlo, dhi.min(s.lock_final));
+                l0
+            }
+            None => s.lock_initial,
+        };
+        let s = crate::transcription::SpineSetup { lock_initial, ..s };
         let [lo, hi] = s.range();
         for k in 0..=n_int {
             let (l, ld) = (t.q_body[k][c], t.qd_body[k][c]);
@@ -145,7 +322,7 @@ pub fn check(jump: &Jump, t: &Trajectory) -> CheckReport {
         match spring {
             Some([k_s, l_rest]) => {
                 for k in 0..n_int {
-                    if sch.spring_interval(k) {
+                    if sch.spring_interval(k) && !implicit {
                         tally.eq(
                             "hooke",
                             k,
@@ -200,7 +377,8 @@ pub fn check(jump: &Jump, t: &Trajectory) -> CheckReport {
     tally.eq("initial_state", 0, c0[1] - pose.z);
     tally.eq("initial_state", 0, q0[2] - pose.theta_deg.to_radians());
     if body == Body::Hybrid {
-        if let Some(s) = jump.spine {
+        // (A free l_s,min is checked by `design_bounds` and `spine_lock`.)
+        if let (Some(s), None) = (jump.spine, jump.mechanics.free_lock_initial) {
             tally.eq("initial_state", 0, q0[3] - s.lock_initial);
         }
     }
@@ -215,36 +393,53 @@ pub fn check(jump: &Jump, t: &Trajectory) -> CheckReport {
     let feet0 = [legs0[0].foot, legs0[1].foot];
 
     // Dynamics: the trapezoidal rule with accelerations from the paper's M, b, g.
+    let impact_node = jump.layout.impact.as_ref().map(|im| im.node);
     for k in 0..n_int {
         let (a, b) = (k, k + 1);
-        let fs = t.spring_force[k];
+        let ts = steps[k];
+        let (fs_a, fs_b) = (spine_force(jump, t, k, a), spine_force(jump, t, k, b));
         let acc_a = body.acceleration(
             &p,
             &t.q_body[a],
             &t.qd_body[a],
             &t.q_legs[a],
             &t.forces[k],
-            fs,
+            fs_a,
         );
-        let acc_b = body.acceleration(
-            &p,
-            &t.q_body[b],
-            &t.qd_body[b],
-            &t.q_legs[b],
-            &t.forces[k],
-            fs,
-        );
+        let acc_at_b =
+            |qd: &[f64]| body.acceleration(&p, &t.q_body[b], qd, &t.q_legs[b], &t.forces[k], fs_b);
+        // Before a plastic lock the interval ends at the pre-impact velocity.
+        let qd_b = if impact_node == Some(b) {
+            pre_impact_velocity(&t.qd_body[a], &acc_a, ts, acc_at_b)
+        } else {
+            t.qd_body[b].clone()
+        };
+        let acc_b = acc_at_b(&qd_b);
         for i in 0..body.n() {
             tally.eq(
                 "dynamics",
                 k,
-                t.q_body[b][i] - t.q_body[a][i] - ts / 2.0 * (t.qd_body[a][i] + t.qd_body[b][i]),
+                t.q_body[b][i] - t.q_body[a][i] - ts / 2.0 * (t.qd_body[a][i] + qd_b[i]),
             );
             tally.eq(
                 "dynamics",
                 k,
-                t.qd_body[b][i] - t.qd_body[a][i] - ts / 2.0 * (acc_a[i] + acc_b[i]),
+                qd_b[i] - t.qd_body[a][i] - ts / 2.0 * (acc_a[i] + acc_b[i]),
             );
+        }
+        if impact_node == Some(b) {
+            if let Some(s) = jump.spine {
+                check_impact(
+                    &mut tally,
+                    body,
+                    &p,
+                    s,
+                    b,
+                    &t.q_body[b],
+                    &qd_b,
+                    &t.qd_body[b],
+                );
+            }
         }
         // Torques of the stance legs.
         let tau = body.joint_torques(&p, &t.q_body[k], &t.q_legs[k], &t.forces[k]);

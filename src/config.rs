@@ -239,6 +239,9 @@ pub struct RunConfig {
     pub solver: SolverConfig,
     /// Output directory. Default `out/jump`.
     pub out: PathBuf,
+    /// Named modelling variants (see [`crate::variant::Variant`]), e.g. `["plastic-lock"]`.
+    /// Default none: the spec's conventions.
+    pub variants: Vec<crate::variant::Variant>,
 }
 
 impl Default for RunConfig {
@@ -253,6 +256,7 @@ impl Default for RunConfig {
             guess: GuessConfig::default(),
             solver: SolverConfig::default(),
             out: PathBuf::from("out/jump"),
+            variants: Vec::new(),
         }
     }
 }
@@ -392,6 +396,122 @@ impl RunConfig {
     }
 }
 
+/// The constraint constants settable by name (`--param NAME=VALUE`), with what they set.
+/// Names that are also model parameters (`tau_max`, `mu`, ...) set the constraint: the model
+/// files carry those values for reference only, the transcription reads `[limits]`/`[spring]`.
+pub const CONSTRAINT_PARAMS: [(&str, &str); 18] = [
+    ("mu", "limits.mu: Coulomb friction coefficient (-)"),
+    (
+        "f_min",
+        "limits.f_min: minimum normal force of a stance foot (N)",
+    ),
+    ("F_min", "limits.f_min (the model files' name)"),
+    (
+        "z_min",
+        "limits.z_min: minimum height of hips, knees, swing foot (m)",
+    ),
+    ("q_hip_min", "limits.hip_range[0] (rad)"),
+    ("q_hip_max", "limits.hip_range[1] (rad)"),
+    ("q_knee_min", "limits.knee_range[0], magnitude (rad)"),
+    ("q_knee_max", "limits.knee_range[1], magnitude (rad)"),
+    ("tau_max", "limits.tau_max: joint torque bound (N m)"),
+    ("qdot_max", "limits.qdot_max: joint speed bound (rad/s)"),
+    (
+        "v_min",
+        "limits.v_min: lower bound of the takeoff v_cx, v_cz (m/s)",
+    ),
+    (
+        "k_s",
+        "spring.k_s: stiffness, guess (free) or value (fixed) (N/m)",
+    ),
+    (
+        "l_rest",
+        "spring.l_rest: rest length, guess (free) or value (fixed) (m)",
+    ),
+    ("k_s_min", "spring.k_s_bounds[0] (N/m)"),
+    ("k_s_max", "spring.k_s_bounds[1] (N/m)"),
+    ("l_rest_min", "spring.l_rest_min (m)"),
+    ("l_rest_max", "spring.l_rest_max (m)"),
+    (
+        "preload_max",
+        "spring.preload_max: bound of k_s (l_rest - l_s_min) (N)",
+    ),
+];
+
+impl RunConfig {
+    /// Set one parameter by name: a constraint constant of [`CONSTRAINT_PARAMS`], else a model
+    /// parameter (an override in `params`) if `model_params` (the names of the models the run
+    /// may use) has it; any other name is an error listing the valid ones.
+    pub fn set_param(
+        &mut self,
+        name: &str,
+        value: f64,
+        model_params: &[&str],
+    ) -> Result<(), ConfigError> {
+        let field = format!("--param {name}");
+        if !value.is_finite() {
+            return Err(ConfigError::invalid(
+                field,
+                format!("must be a finite number, got {value}"),
+            ));
+        }
+        let (l, s) = (&mut self.limits, &mut self.spring);
+        match name {
+            "mu" => l.mu = value,
+            "f_min" | "F_min" => l.f_min = value,
+            "z_min" => l.z_min = value,
+            "q_hip_min" => l.hip_range[0] = value,
+            "q_hip_max" => l.hip_range[1] = value,
+            "q_knee_min" => l.knee_range[0] = value,
+            "q_knee_max" => l.knee_range[1] = value,
+            "tau_max" => l.tau_max = value,
+            "qdot_max" => l.qdot_max = value,
+            "v_min" => l.v_min = value,
+            "k_s" => s.k_s = value,
+            "l_rest" => s.l_rest = value,
+            "k_s_min" => s.k_s_bounds[0] = value,
+            "k_s_max" => s.k_s_bounds[1] = value,
+            "l_rest_min" => s.l_rest_min = Some(value),
+            "l_rest_max" => s.l_rest_max = value,
+            "preload_max" => s.preload_max = value,
+            _ if model_params.contains(&name) => {
+                self.params.insert(name.to_string(), value);
+            }
+            _ => {
+                let mut valid: Vec<&str> = CONSTRAINT_PARAMS.iter().map(|p| p.0).collect();
+                for p in model_params {
+                    if !valid.contains(p) {
+                        valid.push(p);
+                    }
+                }
+                return Err(ConfigError::invalid(
+                    field,
+                    format!(
+                        "unknown parameter {name:?}; the parameters are: {}",
+                        valid.join(", ")
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Parse `NAME=VALUE` (a `--param` flag).
+pub fn parse_param(text: &str) -> Result<(String, f64), ConfigError> {
+    let (name, value) = text.split_once('=').ok_or_else(|| {
+        ConfigError::invalid("--param", format!("expects NAME=VALUE, got {text:?}"))
+    })?;
+    let name = name.trim();
+    let v = value.trim().parse::<f64>().map_err(|_| {
+        ConfigError::invalid(
+            format!("--param {name}"),
+            format!("{:?} is not a number", value.trim()),
+        )
+    })?;
+    Ok((name.to_string(), v))
+}
+
 /// Parse a comma-separated list of exactly `N` numbers (for flags like `--schedule`).
 pub fn parse_list<const N: usize>(field: &str, text: &str) -> Result<[f64; N], ConfigError> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
@@ -455,6 +575,40 @@ mod tests {
             .unwrap_err()
             .to_string()
             .starts_with("limits.mu"));
+    }
+
+    #[test]
+    fn set_param_routes_constraints_and_model_parameters() {
+        let mut c = RunConfig::default();
+        c.set_param("tau_max", 230.0, &["m_B"]).unwrap();
+        c.set_param("F_min", 2.0, &[]).unwrap();
+        c.set_param("k_s_max", 5000.0, &[]).unwrap();
+        c.set_param("q_knee_min", 0.2, &[]).unwrap();
+        c.set_param("m_B", 20.0, &["m_B"]).unwrap();
+        assert_eq!(c.limits.tau_max, 230.0);
+        assert_eq!(c.limits.f_min, 2.0);
+        assert_eq!(c.spring.k_s_bounds[1], 5000.0);
+        assert_eq!(c.limits.knee_range[0], 0.2);
+        assert_eq!(c.params.get("m_B"), Some(&20.0));
+        assert!(!c.params.contains_key("tau_max"));
+        let e = c
+            .set_param("m_Q", 1.0, &["m_B", "l_s_min"])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("m_Q") && e.contains("l_s_min") && e.contains("preload_max"),
+            "{e}"
+        );
+        assert!(c.set_param("mu", f64::NAN, &[]).is_err());
+        assert_eq!(parse_param(" mu = 0.5").unwrap(), ("mu".to_string(), 0.5));
+        assert!(parse_param("mu")
+            .unwrap_err()
+            .to_string()
+            .contains("NAME=VALUE"));
+        assert!(parse_param("mu=x")
+            .unwrap_err()
+            .to_string()
+            .contains("--param mu"));
     }
 
     #[test]

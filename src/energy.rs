@@ -154,7 +154,16 @@ impl Jump {
             }
             if let Some(sp) = self.spine {
                 let c = sp.coordinate;
-                spring_work += t.spring_force[k] * (t.q_body[k + 1][c] - t.q_body[k][c]);
+                let (la, lb) = (t.q_body[k][c], t.q_body[k + 1][c]);
+                match (sp.implicit, t.spring) {
+                    // Implicit form: the potential's force at both nodes (exact for Hooke).
+                    (true, Some([k_s, l_rest])) if self.schedule.spring_interval(k) => {
+                        let w = 0.5 * k_s * ((l_rest - la) + (l_rest - lb)) * (lb - la);
+                        spring_work += w;
+                        integrator_work += w;
+                    }
+                    _ => spring_work += t.spring_force[k] * (lb - la),
+                }
             }
             torques.push(tau);
             speeds.push(qd);

@@ -28,9 +28,11 @@ pub mod reference;
 pub mod run;
 pub mod schedule;
 pub mod solve;
+pub mod study;
 pub mod sweep;
 pub mod trajectory;
 pub mod transcription;
+pub mod variant;
 
 pub use config::RunConfig;
 pub use error::JumpError;

@@ -4,7 +4,8 @@
 mod model_cli;
 
 use clap::{Args, Parser, Subcommand};
-use spinejump::config::{parse_list, ConfigError, HindKnee, RunConfig, SpringMode};
+use spinejump::config::{parse_list, parse_param, ConfigError, HindKnee, RunConfig, SpringMode};
+use spinejump::variant::Variant;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -36,6 +37,27 @@ enum Commands {
     Sweep(SweepArgs),
     /// Draw a run directory's figures into RUN_DIR/figures/.
     Plot(PlotArgs),
+    /// The fidelity study: rigid and hybrid under the default and each modelling variant
+    /// (best of N starts each); writes DIR/report.md, study.csv, gains.svg/png/csv.
+    Study(StudyArgs),
+}
+
+#[derive(Debug, Args)]
+struct StudyArgs {
+    #[command(flatten)]
+    run: RunArgs,
+    /// Starts per model and variant (the same for both models).
+    #[arg(long, default_value_t = 2)]
+    starts: usize,
+    /// Seed of the random guesses.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Comma-separated variants to run beside the default (default: all of them).
+    #[arg(long, value_name = "A,B,...")]
+    variants: Option<String>,
+    /// Output directory.
+    #[arg(long, value_name = "DIR", default_value = "out/study")]
+    out: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -127,6 +149,50 @@ struct RunArgs {
     /// Solver iteration limit.
     #[arg(long)]
     max_iter: Option<usize>,
+    /// Set a model parameter or constraint constant (repeatable), e.g. `--param tau_max=230`.
+    #[arg(long = "param", value_name = "NAME=VALUE", long_help = param_help())]
+    params: Vec<String>,
+    /// A named modelling variant (repeatable; default none = the spec's conventions).
+    #[arg(long = "variant", value_enum, value_name = "NAME")]
+    variants: Vec<Variant>,
+}
+
+/// Every parameter name `--param` accepts: the constraint constants, then the generated
+/// reduced models' parameters.
+fn param_names() -> Vec<&'static str> {
+    let mut names = Vec::new();
+    for m in spinejump::models::all() {
+        let info = m.info();
+        if info.reduced {
+            for p in info.params {
+                if !names.contains(&p.name) {
+                    names.push(p.name);
+                }
+            }
+        }
+    }
+    names
+}
+
+fn param_help() -> String {
+    let mut h = String::from(
+        "Set a model parameter or constraint constant (repeatable), e.g. `--param tau_max=230`. \
+         Unknown names are rejected before any solve.\n\nConstraint constants:\n",
+    );
+    for (name, doc) in spinejump::config::CONSTRAINT_PARAMS {
+        h.push_str(&format!("  {name}: {doc}\n"));
+    }
+    h.push_str("\nModel parameters (SI units; `spinejump model list` shows each model's):\n  ");
+    let constraint: Vec<&str> = spinejump::config::CONSTRAINT_PARAMS
+        .iter()
+        .map(|p| p.0)
+        .collect();
+    let model: Vec<&str> = param_names()
+        .into_iter()
+        .filter(|n| !constraint.contains(n))
+        .collect();
+    h.push_str(&model.join(", "));
+    h
 }
 
 #[derive(Debug, Args)]
@@ -166,6 +232,10 @@ struct PaperArgs {
     /// Skip the reduced 8 x 9 spring sweep (Fig. 4), the slowest part.
     #[arg(long)]
     no_sweep: bool,
+    /// Also run these modelling variants (comma-separated, or `all`) and print their rows
+    /// beside the default ones; two more solves per variant (see `spinejump study`).
+    #[arg(long = "variants", value_name = "A,B,...|all")]
+    study_variants: Option<String>,
 }
 
 #[derive(Debug, Args)]
@@ -221,6 +291,16 @@ fn configure(run: &RunArgs) -> Result<RunConfig, ConfigError> {
     if let Some(m) = run.max_iter {
         c.solver.max_iter = m;
     }
+    let names = param_names();
+    for p in &run.params {
+        let (name, value) = parse_param(p)?;
+        c.set_param(&name, value, &names)?;
+    }
+    for v in &run.variants {
+        if !c.variants.contains(v) {
+            c.variants.push(*v);
+        }
+    }
     Ok(c)
 }
 
@@ -259,8 +339,18 @@ fn paper(args: PaperArgs) -> Result<(), Box<dyn std::error::Error>> {
     let mut c = configure(&args.run)?;
     c.guess.starts = args.starts;
     c.guess.seed = args.seed;
+    // Parse the variant list before any solve.
+    let variants = args
+        .study_variants
+        .as_deref()
+        .map(variant_list)
+        .transpose()?;
     let report = spinejump::paper::run(&c, &args.out, !args.no_sweep)?;
     print!("{report}");
+    if let Some(v) = variants {
+        let rows = spinejump::paper::variant_rows(&c, &args.out, &v, &command_line())?;
+        print!("{rows}");
+    }
     Ok(())
 }
 
@@ -268,6 +358,48 @@ fn bench(args: BenchArgs) -> Result<(), Box<dyn std::error::Error>> {
     let c = configure(&args.run)?;
     let report = spinejump::bench::run(&c, args.repeat.max(1))?;
     print!("{report}");
+    Ok(())
+}
+
+/// `all` or a comma-separated list of variant names.
+fn variant_list(text: &str) -> Result<Vec<Variant>, ConfigError> {
+    if text.trim() == "all" {
+        Ok(Variant::ALL.to_vec())
+    } else {
+        spinejump::variant::parse_list("--variants", text)
+    }
+}
+
+/// The command line as typed (for reports).
+fn command_line() -> String {
+    let mut args = std::env::args();
+    let _ = args.next();
+    std::iter::once("spinejump".to_string())
+        .chain(args)
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn study(args: StudyArgs) -> Result<(), Box<dyn std::error::Error>> {
+    let mut c = configure(&args.run)?;
+    if let Some(s) = args.seed {
+        c.guess.seed = s;
+    }
+    let variants = match &args.variants {
+        Some(v) => variant_list(v)?,
+        None => Variant::ALL.to_vec(),
+    };
+    let o = spinejump::study::StudyOptions {
+        base: c,
+        starts: args.starts,
+        variants,
+        out: args.out.clone(),
+        progress: true,
+        command: command_line(),
+    };
+    let study = spinejump::study::run(&o)?;
+    print!("{}", spinejump::study::table(&study));
+    println!("  report in {}", args.out.join("report.md").display());
     Ok(())
 }
 
@@ -279,6 +411,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Commands::Bench(a) => bench(a),
         Commands::Sweep(a) => sweep(a),
         Commands::Plot(a) => plot(a),
+        Commands::Study(a) => study(a),
     }
 }
 

@@ -167,3 +167,29 @@ fn table(rows: &[Row]) -> String {
     );
     o
 }
+
+/// The variant rows beside the default ones: the fidelity study ([`crate::study`]) of
+/// `variants` with the base configuration's starts, written under `out/study/`; returns its
+/// table. Behind `spinejump paper --variants`, because every variant costs two more solves.
+pub fn variant_rows(
+    base: &RunConfig,
+    out: &Path,
+    variants: &[crate::variant::Variant],
+    command: &str,
+) -> Result<String, JumpError> {
+    let o = crate::study::StudyOptions {
+        base: base.clone(),
+        starts: base.guess.starts,
+        variants: variants.to_vec(),
+        out: out.join("study"),
+        progress: true,
+        command: command.to_string(),
+    };
+    let study = crate::study::run(&o)?;
+    Ok(format!(
+        "\nmodelling variants (best of {} starts each; {}):\n{}",
+        study.starts,
+        out.join("study/report.md").display(),
+        crate::study::table(&study)
+    ))
+}

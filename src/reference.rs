@@ -302,6 +302,22 @@ impl Body {
         }
     }
 
+    /// Linear momentum of the whole torso (kg m/s): `m_B v` (rigid), `m_h v_h + m_f v_f`
+    /// with `v_f = v_h + ldot_s e + l_s thetadot de/dtheta` (hybrid). Written from the bodies'
+    /// velocities, not from the mass matrix.
+    pub fn linear_momentum(self, p: &Params, q: &[f64], qd: &[f64]) -> [f64; 2] {
+        match self {
+            Body::Rigid => [p.m_b * qd[0], p.m_b * qd[1]],
+            Body::Hybrid => {
+                let (s, c, l) = (q[2].sin(), q[2].cos(), q[3]);
+                let (thd, ld) = (qd[2], qd[3]);
+                // e = (c, -s), de/dtheta = (-s, -c).
+                let vf = [qd[0] + ld * c - l * thd * s, qd[1] - ld * s - l * thd * c];
+                [p.m_h * qd[0] + p.m_f * vf[0], p.m_h * qd[1] + p.m_f * vf[1]]
+            }
+        }
+    }
+
     /// Kinetic energy `Qd^T M Qd / 2` and gravity potential (J).
     pub fn energy(self, p: &Params, q: &[f64], qd: &[f64]) -> (f64, f64) {
         let n = self.n();

@@ -18,6 +18,7 @@ use crate::config::{HindKnee, RunConfig, SpringMode};
 use crate::error::JumpError;
 use crate::posture::{initial_posture, Geometry, Leg, Posture};
 use crate::schedule::{Schedule, SpineMode};
+use crate::variant::Mechanics;
 use generated::{blocks, functions, FunctionInfo, Model, SpringForm};
 
 /// Gravity used when a model has no parameter `g` (m/s^2).
@@ -36,11 +37,66 @@ pub struct NodeVars {
 pub struct IntervalVars {
     /// `[F_fx, F_fz, F_hx, F_hz]`.
     pub forces: [Arg; 4],
-    /// `F_s` (explicit spine models).
+    /// `F_s`: the spine force of explicit spine models on every interval; for implicit
+    /// models the lock (constraint) force on the locked intervals only, on top of the spring,
+    /// which always acts through the model's potential.
     pub spring_force: Option<usize>,
     /// Accelerations at the interval's first and last node.
     pub qdd_start: Vec<usize>,
     pub qdd_end: Vec<usize>,
+}
+
+/// The pre-impact velocities of a plastic spine lock (variant `plastic-lock`): node `node`
+/// (the lock node `K4`) holds the post-impact state; the interval before it ends at
+/// `Q_K4`, `qd_minus`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImpactVars {
+    pub node: usize,
+    pub qd_minus: Vec<usize>,
+}
+
+/// Time-scaled phases (variant `free-times`). The horizon is cut at every event node of the
+/// configured schedule (`T0, T3, T1, T4, T2` in node order); each piece ("phase") keeps its
+/// number of intervals and gets one time step `T_s (1 + sigma)` with `sigma` a decision
+/// variable in `FREE_STEP_RANGE - 1`. The fixed events `T0`, `T1`, `T2` stay where they are
+/// (the phases between two of them sum to their configured duration), so the free events
+/// `T3`, `T4` move within their fixed neighbours and the schedule stays ordered. An event on
+/// the same node as a fixed one stays on it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeScale {
+    /// `(first interval, number of intervals, sigma variable)` of each phase, in time order.
+    pub phases: Vec<(usize, usize, usize)>,
+    /// The nominal time step `T_s` (s).
+    pub time_step: f64,
+}
+
+impl TimeScale {
+    /// The `sigma` variable of interval `k`.
+    pub fn sigma_of_interval(&self, k: usize) -> usize {
+        self.phases
+            .iter()
+            .find(|(first, len, _)| k >= *first && k < first + len)
+            .map(|p| p.2)
+            .expect("every interval lies in a phase")
+    }
+
+    /// The time step (s) of every interval at decision vector `x`.
+    pub fn steps(&self, x: &[f64]) -> Vec<f64> {
+        let mut out = Vec::new();
+        for &(_, len, sg) in &self.phases {
+            out.extend(std::iter::repeat_n(self.time_step * (1.0 + x[sg]), len));
+        }
+        out
+    }
+}
+
+/// Variables of a free initial spine length (variant `free-lsmin`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreeLockVars {
+    /// `l_s,min - nominal` (m).
+    pub delta: usize,
+    /// `[fore, hind]` foot `x` minus the nominal posture's (m).
+    pub feet: [usize; 2],
 }
 
 /// Where every quantity lives in the decision vector.
@@ -48,6 +104,14 @@ pub struct IntervalVars {
 pub struct Layout {
     pub nodes: Vec<NodeVars>,
     pub intervals: Vec<IntervalVars>,
+    /// The plastic lock's pre-impact velocities (variant `plastic-lock` only).
+    pub impact: Option<ImpactVars>,
+    /// Variant `free-times`: the phases' time scales.
+    pub time_scale: Option<TimeScale>,
+    /// Variant `free-lsmin`: the deviation of `l_s,min` from the model's value (m), and of
+    /// the fore and hind feet's ground points `x` from the nominal posture's (m); the initial
+    /// posture then follows from the constraints (torso CoM, pitch, virtual-leg angles).
+    pub lock_initial: Option<FreeLockVars>,
     /// `[k_s, l_rest]` (models with a spine).
     pub spring: Option<[Arg; 2]>,
     pub vx: usize,
@@ -66,6 +130,8 @@ pub struct SpineSetup {
     /// Parameter indices of stiffness and rest.
     pub stiffness_param: usize,
     pub rest_param: usize,
+    /// Whether the spring acts through a potential in the dynamics (implicit form).
+    pub implicit: bool,
 }
 
 impl SpineSetup {
@@ -104,6 +170,8 @@ pub struct Jump {
     pub nlp: Nlp,
     /// Gravitational acceleration (m/s^2), the model's `g`.
     pub gravity: f64,
+    /// Transcription switches of the run's modelling variants (`config.variants`).
+    pub mechanics: Mechanics,
 }
 
 /// Find a generated model by name, listing the valid names otherwise.
@@ -186,10 +254,13 @@ fn vars(v: &[usize]) -> Vec<Arg> {
 
 impl Jump {
     /// Set up the jump of `config` on the generated model it names.
+    /// The configuration's variants are expanded first (e.g. `implicit` runs `NAME_implicit`).
     pub fn build(config: &RunConfig) -> Result<Jump, JumpError> {
         config.validate()?;
         let model = find_model(&config.model)?;
-        Jump::build_with_model(config, model)
+        let (effective, _) = Mechanics::resolve(config, model.info().spine.is_some())?;
+        let model = find_model(&effective.model)?;
+        Jump::build_with_model(&effective, model)
     }
 
     /// Set up the jump of `config` on `model` (its name in `config` is not used).
@@ -198,6 +269,8 @@ impl Jump {
         model: &'static dyn Model,
     ) -> Result<Jump, JumpError> {
         config.validate()?;
+        let (config, mechanics) = Mechanics::resolve(config, model.info().spine.is_some())?;
+        let config = &config;
         let info = model.info();
         let unsupported = |what: String| JumpError::Unsupported {
             model: info.name.to_string(),
@@ -225,11 +298,6 @@ impl Jump {
         let spine = match info.spine {
             None => None,
             Some(s) => {
-                if s.form != SpringForm::Explicit {
-                    return Err(unsupported(
-                        "uses the force-implicit spring form; the jump transcription needs the explicit form (a force input F_s)".into(),
-                    ));
-                }
                 ids.spring_force = Some(f(functions::SPRING_FORCE)?);
                 let p = |name: &str| {
                     info.param(name).ok_or_else(|| {
@@ -242,6 +310,7 @@ impl Jump {
                     lock_final: params[p(s.lock_final)?],
                     stiffness_param: p(s.stiffness)?,
                     rest_param: p(s.rest)?,
+                    implicit: s.form == SpringForm::Implicit,
                 })
             }
         };
@@ -268,6 +337,9 @@ impl Jump {
             layout: Layout {
                 nodes: vec![],
                 intervals: vec![],
+                impact: None,
+                lock_initial: None,
+                time_scale: None,
                 spring: None,
                 vx: 0,
                 vz: 0,
@@ -275,6 +347,7 @@ impl Jump {
             },
             nlp: NlpBuilder::new(model, vec![]).finish(),
             gravity,
+            mechanics,
         };
         let (layout, nlp) = jump.transcribe()?;
         jump.layout = layout;
@@ -312,8 +385,78 @@ impl Jump {
         let mut nodes = Vec::with_capacity(sch.n_nodes());
         let mut intervals = Vec::with_capacity(sch.n_intervals);
 
+        let mut impact = None;
+        // Free initial spine length: deviations from the nominal posture, 0 at the guess.
+        let free_lock = match (self.spine, self.mechanics.free_lock_initial) {
+            (Some(s), Some([lo, hi])) => {
+                let hi = hi.min(s.lock_final);
+                if !(lo <= s.lock_initial && s.lock_initial <= hi) {
+                    return Err(crate::config::ConfigError::invalid(
+                        "variants",
+                        format!(
+                            "free-lsmin: the model's l_s,min {} m lies outside the design bounds [{lo}, {hi}] m",
+                            s.lock_initial
+                        ),
+                    )
+                    .into());
+                }
+                let delta = b.variable(lo - s.lock_initial, hi - s.lock_initial, 0.0);
+                let feet = [b.variable(-inf, inf, 0.0), b.variable(-inf, inf, 0.0)];
+                Some(FreeLockVars { delta, feet })
+            }
+            _ => None,
+        };
+        // Free event times: one time scale per phase between event nodes.
+        let time_scale = if self.spine.is_some() && self.mechanics.free_times {
+            let mut cuts = vec![0, sch.liftoff, sch.n_intervals, sch.release, sch.lock];
+            cuts.sort_unstable();
+            cuts.dedup();
+            let [lo, hi] = crate::variant::FREE_STEP_RANGE;
+            let mut phases = Vec::new();
+            for w in cuts.windows(2) {
+                let sg = b.variable(lo - 1.0, hi - 1.0, 0.0);
+                phases.push((w[0], w[1] - w[0], sg));
+            }
+            // The phases between consecutive fixed events keep their total duration.
+            let fixed = [0, sch.liftoff, sch.n_intervals];
+            for w in fixed.windows(2) {
+                let r = b.row("schedule", 0.0, 0.0);
+                for &(first, len, sg) in &phases {
+                    if first >= w[0] && first < w[1] {
+                        b.linear(r, sg, len as f64);
+                    }
+                }
+            }
+            Some(TimeScale {
+                phases,
+                time_step: ts,
+            })
+        } else {
+            None
+        };
         // Variables, stage-wise.
         for k in 0..=sch.n_intervals {
+            if let (Some(s), true) = (self.spine, self.mechanics.plastic_lock) {
+                if k == sch.lock {
+                    // Pre-impact velocities; the spine moves towards its final lock.
+                    let toward = if s.lock_final >= s.lock_initial {
+                        [0.0, inf]
+                    } else {
+                        [-inf, 0.0]
+                    };
+                    let qd_minus = (0..n)
+                        .map(|i| {
+                            let [lo, hi] = if i == s.coordinate {
+                                toward
+                            } else {
+                                [-inf, inf]
+                            };
+                            b.variable(lo, hi, 0.0)
+                        })
+                        .collect();
+                    impact = Some(ImpactVars { node: k, qd_minus });
+                }
+            }
             let q_body: Vec<usize> = (0..n)
                 .map(|i| b.variable(-inf, inf, self.posture.q_body[i]))
                 .collect();
@@ -327,17 +470,30 @@ impl Jump {
             });
             if k == 0 {
                 for i in 0..n {
-                    b.fix(q_body[i], self.posture.q_body[i]);
                     b.fix(qd_body[i], 0.0);
+                    if free_lock.is_none() || i == self.geometry.theta {
+                        b.fix(q_body[i], self.posture.q_body[i]);
+                    }
                 }
                 // Fixed by the posture (checked against the joint ranges before).
-                for j in 0..4 {
-                    b.fix(q_legs[j], self.posture.q_legs[j]);
+                if free_lock.is_none() {
+                    for j in 0..4 {
+                        b.fix(q_legs[j], self.posture.q_legs[j]);
+                    }
                 }
             }
             if let Some(s) = self.spine {
                 let c = s.coordinate;
                 match sch.spine_node(k) {
+                    SpineMode::LockedInitial if free_lock.is_some() => {
+                        // l_s = l_s,min (free): l_s - delta = nominal.
+                        let r = b.row("spine_lock", s.lock_initial, s.lock_initial);
+                        b.linear(r, q_body[c], 1.0);
+                        if let Some(f) = &free_lock {
+                            b.linear(r, f.delta, -1.0);
+                        }
+                        b.fix(qd_body[c], 0.0);
+                    }
                     SpineMode::LockedInitial => {
                         b.fix(q_body[c], s.lock_initial);
                         b.fix(qd_body[c], 0.0);
@@ -348,7 +504,17 @@ impl Jump {
                     }
                     SpineMode::Elastic => {
                         let [lo, hi] = s.range();
-                        b.tighten(q_body[c], lo, hi);
+                        match (&free_lock, s.lock_final >= s.lock_initial) {
+                            // Between the free l_s,min and l_s,max.
+                            (Some(f), true) => {
+                                let (dlo, _) = b.bounds(f.delta);
+                                b.tighten(q_body[c], s.lock_initial + dlo, hi);
+                                let r = b.row("spine_range", s.lock_initial, inf);
+                                b.linear(r, q_body[c], 1.0);
+                                b.linear(r, f.delta, -1.0);
+                            }
+                            _ => b.tighten(q_body[c], lo, hi),
+                        }
                     }
                 }
             }
@@ -372,7 +538,10 @@ impl Jump {
                     force(true, -inf),
                     force(true, lim.f_min),
                 ];
-                let spring_force = self.spine.map(|_| b.variable(-inf, inf, 0.0));
+                let spring_force = self
+                    .spine
+                    .filter(|s| !s.implicit || !sch.spring_interval(k))
+                    .map(|_| b.variable(-inf, inf, 0.0));
                 let qdd_start = (0..n).map(|_| b.variable(-inf, inf, 0.0)).collect();
                 let qdd_end = (0..n).map(|_| b.variable(-inf, inf, 0.0)).collect();
                 intervals.push(IntervalVars {
@@ -414,6 +583,9 @@ impl Jump {
         let layout = Layout {
             nodes,
             intervals,
+            impact,
+            lock_initial: free_lock,
+            time_scale,
             spring,
             vx,
             vz,
@@ -427,48 +599,82 @@ impl Jump {
         for k in 0..sch.n_intervals {
             let iv = &layout.intervals[k];
             let (a, z) = (&layout.nodes[k], &layout.nodes[k + 1]);
-            let fs: Vec<Arg> = iv
-                .spring_force
-                .map(|v| vec![Arg::Var(v)])
-                .unwrap_or_default();
+            let implicit = self.spine.is_some_and(|s| s.implicit);
+            let fs: Vec<Arg> = match (implicit, iv.spring_force) {
+                (false, Some(v)) => vec![Arg::Var(v)],
+                _ => vec![],
+            };
+            // The end velocity of the interval: the pre-impact one before a plastic lock.
+            let z_qd: &[usize] = match &layout.impact {
+                Some(im) if im.node == k + 1 => &im.qd_minus,
+                _ => &z.qd_body,
+            };
             // Dynamics at both ends under the interval's input.
-            for (node, qdd) in [(a, &iv.qdd_start), (z, &iv.qdd_end)] {
+            for (q_node, qd_node, legs_node, qdd) in [
+                (&a.q_body, &a.qd_body[..], &a.q_legs, &iv.qdd_start),
+                (&z.q_body, z_qd, &z.q_legs, &iv.qdd_end),
+            ] {
                 let args = bind(
                     name,
                     &fns[self.functions.dynamics],
                     &[
-                        (blocks::Q, &vars(&node.q_body)),
-                        (blocks::QD, &vars(&node.qd_body)),
+                        (blocks::Q, &vars(q_node)),
+                        (blocks::QD, &vars(qd_node)),
                         (blocks::QDD, &vars(qdd)),
-                        (blocks::LEG_ANGLES, &vars(&node.q_legs)),
+                        (blocks::LEG_ANGLES, &vars(legs_node)),
                         (blocks::CONTACT_FORCES, &iv.forces),
                         (blocks::SPRING_FORCE, &fs),
                         (blocks::SPRING, &spring_args),
                     ],
                 )?;
-                let rows = (0..n)
+                let rows: Vec<Option<(usize, f64)>> = (0..n)
                     .map(|_| Some((b.row("dynamics", 0.0, 0.0), 1.0)))
                     .collect();
+                // Implicit spine, locked interval: the lock force acts along the spine.
+                if let (Some(s), true, Some(lock_force)) = (self.spine, implicit, iv.spring_force) {
+                    if let Some((r, _)) = rows[s.coordinate] {
+                        b.linear(r, lock_force, -1.0);
+                    }
+                }
                 b.function(self.functions.dynamics, args, rows);
             }
-            // Implicit trapezoidal rule.
+            // Implicit trapezoidal rule, with the step T_s (1 + sigma) of a free-time phase.
+            let sigma = layout.time_scale.as_ref().map(|t| t.sigma_of_interval(k));
+            let step_terms = |b: &mut NlpBuilder, r: usize, x: usize| {
+                b.linear(r, x, -ts / 2.0);
+                if let Some(sg) = sigma {
+                    b.bilinear(r, sg, x, -ts / 2.0);
+                }
+            };
             for i in 0..n {
                 let r = b.row("trapezoid", 0.0, 0.0);
                 b.linear(r, z.q_body[i], 1.0);
                 b.linear(r, a.q_body[i], -1.0);
-                b.linear(r, a.qd_body[i], -ts / 2.0);
-                b.linear(r, z.qd_body[i], -ts / 2.0);
+                step_terms(&mut b, r, a.qd_body[i]);
+                step_terms(&mut b, r, z_qd[i]);
                 let r = b.row("trapezoid", 0.0, 0.0);
-                b.linear(r, z.qd_body[i], 1.0);
+                b.linear(r, z_qd[i], 1.0);
                 b.linear(r, a.qd_body[i], -1.0);
-                b.linear(r, iv.qdd_start[i], -ts / 2.0);
-                b.linear(r, iv.qdd_end[i], -ts / 2.0);
+                step_terms(&mut b, r, iv.qdd_start[i]);
+                step_terms(&mut b, r, iv.qdd_end[i]);
             }
-            // Joint speeds as forward differences.
+            // Joint speeds as forward differences: |q_k+1 - q_k| <= qdot_max T_s (1 + sigma).
             for j in 0..4 {
-                let r = b.row("joint_speed", -lim.qdot_max * ts, lim.qdot_max * ts);
-                b.linear(r, z.q_legs[j], 1.0);
-                b.linear(r, a.q_legs[j], -1.0);
+                match sigma {
+                    None => {
+                        let r = b.row("joint_speed", -lim.qdot_max * ts, lim.qdot_max * ts);
+                        b.linear(r, z.q_legs[j], 1.0);
+                        b.linear(r, a.q_legs[j], -1.0);
+                    }
+                    Some(sg) => {
+                        for sign in [1.0, -1.0] {
+                            let r = b.row("joint_speed", -inf, lim.qdot_max * ts);
+                            b.linear(r, z.q_legs[j], sign);
+                            b.linear(r, a.q_legs[j], -sign);
+                            b.linear(r, sg, -lim.qdot_max * ts);
+                        }
+                    }
+                }
             }
             // Joint torques of the stance legs at the interval's first node.
             let args = bind(
@@ -499,9 +705,12 @@ impl Jump {
                 }
             }
             // Hooke's law on elastic intervals, at the interval's first node.
-            if let (Some(_), Some(fsv), Some(sf)) =
-                (self.spine, iv.spring_force, self.functions.spring_force)
-            {
+            if let (Some(_), Some(fsv), Some(sf), false) = (
+                self.spine,
+                iv.spring_force,
+                self.functions.spring_force,
+                implicit,
+            ) {
                 if sch.spring_interval(k) {
                     let r = b.row("hooke", 0.0, 0.0);
                     b.linear(r, fsv, 1.0);
@@ -518,20 +727,29 @@ impl Jump {
             }
         }
 
-        // Node families (node 0 is fixed and checked before the solve).
+        // Node families (node 0 is fixed and checked before the solve, unless the initial
+        // spine length is free: then its posture follows from these rows).
         let pts = self.geometry.clone();
         let n_points = fns[self.functions.points].outputs.len();
-        for k in 1..=sch.n_intervals {
+        let first = if layout.lock_initial.is_some() { 0 } else { 1 };
+        for k in first..=sch.n_intervals {
             let node = &layout.nodes[k];
             let mut rows: Vec<Option<(usize, f64)>> = vec![None; n_points];
             let fore_stance = sch.fore_stance_node(k);
             let foot_rows = |leg: Leg| pts.rows(leg)[2];
             // Stance feet stay where they started.
+            // A free ground point moves the row: foot_x - offset = nominal.
+            let free_feet = layout.lock_initial.as_ref().map(|f| f.feet);
             let pin = |rows: &mut Vec<Option<(usize, f64)>>,
                        b: &mut NlpBuilder,
                        row: usize,
-                       at: [f64; 2]| {
-                rows[row] = Some((b.row("stance_foot", at[0], at[0]), 1.0));
+                       at: [f64; 2],
+                       offset: Option<usize>| {
+                let r = b.row("stance_foot", at[0], at[0]);
+                if let Some(v) = offset {
+                    b.linear(r, v, -1.0);
+                }
+                rows[row] = Some((r, 1.0));
                 rows[row + 1] = Some((b.row("stance_foot", at[1], at[1]), 1.0));
             };
             pin(
@@ -539,6 +757,7 @@ impl Jump {
                 &mut b,
                 foot_rows(Leg::Hind),
                 self.posture.hind_foot,
+                free_feet.map(|f| f[1]),
             );
             if fore_stance {
                 pin(
@@ -546,6 +765,7 @@ impl Jump {
                     &mut b,
                     foot_rows(Leg::Fore),
                     self.posture.fore_foot,
+                    free_feet.map(|f| f[0]),
                 );
             } else {
                 rows[foot_rows(Leg::Fore) + 1] = Some((b.row("clearance", lim.z_min, inf), 1.0));
@@ -564,6 +784,47 @@ impl Jump {
                 ],
             )?;
             b.function(self.functions.points, args, rows);
+        }
+        if let Some(f) = &layout.lock_initial {
+            self.free_initial_posture(&mut b, &layout, f)?;
+        }
+
+        // Plastic lock: M(Q_K4) (Qd+ - Qd-) = 0 in every row but the spine's (its impulse is
+        // the lock's); M v is the dynamics residual at zero velocity, forces and spine force
+        // minus the same at zero "acceleration" (b(Q, 0) + g(Q) cancels).
+        if let (Some(s), Some(im)) = (self.spine, &layout.impact) {
+            let node = &layout.nodes[im.node];
+            let zero = vec![Arg::Const(0.0); n];
+            let legs: Vec<Arg> = self.posture.q_legs.iter().map(|&v| Arg::Const(v)).collect();
+            let spring_const = [
+                Arg::Const(self.config.spring.k_s),
+                Arg::Const(self.config.spring.l_rest),
+            ];
+            let spring_c: &[Arg] = if spring_args.is_empty() {
+                &[]
+            } else {
+                &spring_const
+            };
+            let rows: Vec<Option<usize>> = (0..n)
+                .map(|i| (i != s.coordinate).then(|| b.row("impact", 0.0, 0.0)))
+                .collect();
+            for (qd, coef) in [(&node.qd_body, 1.0), (&im.qd_minus, -1.0)] {
+                let args = bind(
+                    name,
+                    &fns[self.functions.dynamics],
+                    &[
+                        (blocks::Q, &vars(&node.q_body)),
+                        (blocks::QD, &zero),
+                        (blocks::QDD, &vars(qd)),
+                        (blocks::LEG_ANGLES, &legs),
+                        (blocks::CONTACT_FORCES, &[Arg::Const(0.0); 4]),
+                        (blocks::SPRING_FORCE, &[Arg::Const(0.0)]),
+                        (blocks::SPRING, spring_c),
+                    ],
+                )?;
+                let rows = rows.iter().map(|r| r.map(|r| (r, coef))).collect();
+                b.function(self.functions.dynamics, args, rows);
+            }
         }
 
         // Spring design: preload bound (co-optimized spring only).
@@ -618,6 +879,103 @@ impl Jump {
         // Objective: maximize v_cx v_cz.
         b.objective_bilinear(layout.vx, layout.vz, -1.0);
         Ok((layout, b.finish()))
+    }
+}
+
+impl Jump {
+    /// Node times (s) at decision vector `x`: the nominal grid, or the time-scaled one of
+    /// variant `free-times`.
+    pub fn node_times(&self, x: &[f64]) -> Vec<f64> {
+        let sch = &self.schedule;
+        match &self.layout.time_scale {
+            None => (0..sch.n_nodes()).map(|k| sch.time(k)).collect(),
+            Some(t) => {
+                let mut out = vec![sch.start];
+                for h in t.steps(x) {
+                    out.push(out[out.len() - 1] + h);
+                }
+                out
+            }
+        }
+    }
+
+    /// The event times `[T0, T1, T2, T3, T4]` (s) at decision vector `x`.
+    pub fn event_times(&self, x: &[f64]) -> [f64; 5] {
+        let t = self.node_times(x);
+        let s = &self.schedule;
+        [
+            t[0],
+            t[s.liftoff],
+            t[s.n_intervals],
+            t[s.release],
+            t[s.lock],
+        ]
+    }
+
+    /// Rows of the initial posture when `l_s,min` is free: the torso CoM at the configured
+    /// `(x, z)` and each virtual leg (foot to hip) at its configured angle `alpha`,
+    /// `(hip_x - foot_x) sin(alpha) - hip_z cos(alpha) = 0` with the foot at
+    /// `nominal + offset` on the ground (its `z = 0` is a stance row).
+    fn free_initial_posture(
+        &self,
+        b: &mut NlpBuilder,
+        layout: &Layout,
+        f: &FreeLockVars,
+    ) -> Result<(), JumpError> {
+        let info = self.model.info();
+        let name = info.name;
+        let fns = &info.functions;
+        let node = &layout.nodes[0];
+        let n = node.q_body.len();
+        let spring_args: Vec<Arg> = layout.spring.map(|s| s.to_vec()).unwrap_or_default();
+        let pose = &self.config.pose;
+        let tf = &fns[self.functions.torso];
+        let mut rows = vec![None; tf.outputs.len()];
+        rows[0] = Some((b.row("initial_state", pose.x, pose.x), 1.0));
+        rows[1] = Some((b.row("initial_state", pose.z, pose.z), 1.0));
+        let args = bind(
+            name,
+            tf,
+            &[
+                (blocks::Q, &vars(&node.q_body)),
+                (blocks::QD, &vec![Arg::Const(0.0); n]),
+                (blocks::SPRING, &spring_args),
+            ],
+        )?;
+        b.function(self.functions.torso, args, rows);
+        let pf = &fns[self.functions.points];
+        let mut rows = vec![None; pf.outputs.len()];
+        for (leg, alpha, foot, offset) in [
+            (
+                Leg::Fore,
+                pose.alpha_f_deg.to_radians(),
+                self.posture.fore_foot,
+                f.feet[0],
+            ),
+            (
+                Leg::Hind,
+                pose.alpha_h_deg.to_radians(),
+                self.posture.hind_foot,
+                f.feet[1],
+            ),
+        ] {
+            let hip = self.geometry.rows(leg)[0];
+            let rhs = foot[0] * alpha.sin();
+            let r = b.row("initial_state", rhs, rhs);
+            rows[hip] = Some((r, alpha.sin()));
+            rows[hip + 1] = Some((r, -alpha.cos()));
+            b.linear(r, offset, -alpha.sin());
+        }
+        let args = bind(
+            name,
+            pf,
+            &[
+                (blocks::Q, &vars(&node.q_body)),
+                (blocks::LEG_ANGLES, &vars(&node.q_legs)),
+            ],
+        )?;
+        b.function(self.functions.points, args, rows);
+        Ok(())
     }
 }
 

@@ -21,6 +21,7 @@ pub mod canvas;
 pub mod contour;
 pub mod convergence;
 pub mod energy;
+pub mod gains;
 pub mod isolines;
 pub mod sequence;
 mod style;
