@@ -53,8 +53,8 @@ struct StudyArgs {
     #[arg(long)]
     seed: Option<u64>,
     /// Comma-separated variants to run beside the default (default: all of them).
-    #[arg(long, value_name = "A,B,...")]
-    variants: Option<String>,
+    #[arg(long = "variants", value_name = "A,B,...|all")]
+    study_variants: Option<String>,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out/study")]
     out: PathBuf,
@@ -385,7 +385,7 @@ fn study(args: StudyArgs) -> Result<(), Box<dyn std::error::Error>> {
     if let Some(s) = args.seed {
         c.guess.seed = s;
     }
-    let variants = match &args.variants {
+    let variants = match &args.study_variants {
         Some(v) => variant_list(v)?,
         None => Variant::ALL.to_vec(),
     };

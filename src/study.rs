@@ -387,3 +387,106 @@ pub fn csv(study: &Study) -> String {
     }
     o
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn result(model: &str, status: &str, solved: bool, d: f64) -> ModelResult {
+        ModelResult {
+            model: model.into(),
+            status: status.into(),
+            solved,
+            starts: 2,
+            starts_solved: usize::from(solved),
+            d,
+            k_s: (model != "rigid").then_some(180.0),
+            l_rest: (model != "rigid").then_some(0.95),
+            e_m: 900.0,
+            e_s: if model == "rigid" { 0.0 } else { 30.0 },
+            e_k: 500.0,
+            cvr: 0.5,
+            iterations: 100,
+            seconds: 3.0,
+            total_iterations: 180,
+            total_seconds: 5.0,
+            max_violation: 1e-10,
+            design: String::new(),
+        }
+    }
+
+    fn study() -> Study {
+        Study {
+            rows: vec![
+                StudyRow {
+                    variant: None,
+                    rigid: result("rigid", "Solved", true, 4.5),
+                    rigid_is_default: true,
+                    hybrid: result("hybrid", "MaxWallTime", false, 4.5 * 1.1),
+                },
+                StudyRow {
+                    variant: Some(Variant::Implicit),
+                    rigid: result("rigid", "Solved", true, 4.5),
+                    rigid_is_default: true,
+                    hybrid: result("hybrid_implicit", "Solved", true, 4.5 * 0.98),
+                },
+            ],
+            starts: 2,
+            command: "spinejump study --starts 2".into(),
+            seconds: 12.0,
+        }
+    }
+
+    #[test]
+    fn report_shows_every_status_and_the_gain() {
+        let s = study();
+        assert!((s.rows[0].gain() - 0.1).abs() < 1e-12);
+        let t = table(&s);
+        assert!(t.contains("| default | 4.5000 | 4.9500 | +10.0 % |"), "{t}");
+        assert!(t.contains("MaxWallTime (0/2 solved)"), "{t}");
+        assert!(
+            t.contains("implicit (hybrid_implicit) | 4.5000 (default)"),
+            "{t}"
+        );
+        let r = report(&s);
+        assert!(r.contains("spinejump study --starts 2") && r.contains("did NOT converge"));
+        let c = csv(&s);
+        assert_eq!(c.lines().count(), 1 + 2 * 2, "{c}");
+        assert!(c.contains("default,hybrid,MaxWallTime,false,2,0,"), "{c}");
+    }
+
+    #[test]
+    fn write_makes_report_csv_json_and_chart() {
+        let dir = std::env::temp_dir().join(format!("sj_study_{}", std::process::id()));
+        write(&study(), &dir).unwrap();
+        for f in [
+            "report.md",
+            "study.csv",
+            "study.json",
+            "gains.svg",
+            "gains.png",
+            "gains.csv",
+        ] {
+            assert!(dir.join(f).exists(), "{f}");
+        }
+        let g = std::fs::read_to_string(dir.join("gains.csv")).unwrap();
+        assert!(g.contains("default,") && g.contains(",false"), "{g}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn rigid_params_drop_spine_only_names() {
+        let mut base = RunConfig::default();
+        base.params.insert("l_s_min".into(), 0.45);
+        base.params.insert("g".into(), 9.81);
+        let dir = Path::new("/tmp/x");
+        let r = config_for(&base, "rigid", Some(Variant::Torque230), 3, dir).unwrap();
+        assert!(!r.params.contains_key("l_s_min") && r.params.contains_key("g"));
+        assert_eq!(
+            (r.guess.starts, r.variants.clone()),
+            (3, vec![Variant::Torque230])
+        );
+        let h = config_for(&base, "hybrid", None, 3, dir).unwrap();
+        assert!(h.params.contains_key("l_s_min") && h.variants.is_empty());
+    }
+}

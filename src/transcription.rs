@@ -61,7 +61,8 @@ pub struct ImpactVars {
 /// variable in `FREE_STEP_RANGE - 1`. The fixed events `T0`, `T1`, `T2` stay where they are
 /// (the phases between two of them sum to their configured duration), so the free events
 /// `T3`, `T4` move within their fixed neighbours and the schedule stays ordered. An event on
-/// the same node as a fixed one stays on it.
+/// the same node as a fixed one stays on it. A model without a spine gets the same phases
+/// (cut at the configured `T3`, `T4` nodes): the control for the freer grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimeScale {
     /// `(first interval, number of intervals, sigma variable)` of each phase, in time order.
@@ -407,7 +408,7 @@ impl Jump {
             _ => None,
         };
         // Free event times: one time scale per phase between event nodes.
-        let time_scale = if self.spine.is_some() && self.mechanics.free_times {
+        let time_scale = if self.mechanics.free_times {
             let mut cuts = vec![0, sch.liftoff, sch.n_intervals, sch.release, sch.lock];
             cuts.sort_unstable();
             cuts.dedup();

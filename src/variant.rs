@@ -63,7 +63,8 @@ pub enum Variant {
     FreeLsMin,
     /// Stiffer springs: `k_s <= 5000 N/m`, preload `<= 3000 N`.
     StiffSpring,
-    /// The spine's release and lock times `T3`, `T4` design variables (time-scaled phases).
+    /// The spine's release and lock times `T3`, `T4` design variables (time-scaled phases);
+    /// a model without a spine gets the same time-scaled grid as a control.
     FreeTimes,
 }
 
@@ -125,12 +126,19 @@ impl Variant {
             })
     }
 
-    /// Whether the variant changes anything for a model without a spine.
-    pub fn affects_rigid(self) -> bool {
+    /// Whether the variant is one of the torque-bound choices (at most one per run).
+    pub fn is_torque(self) -> bool {
         matches!(
             self,
             Variant::Torque230 | Variant::TorqueMixed | Variant::TorqueMixedReverse
         )
+    }
+
+    /// Whether the variant changes anything for a model without a spine: the torque bounds,
+    /// and `free-times`, whose time-scaled grid (cut at the same nodes) the rigid model gets
+    /// too, so that a longer jump cannot come from the freer grid alone.
+    pub fn affects_rigid(self) -> bool {
+        self.is_torque() || self == Variant::FreeTimes
     }
 }
 
@@ -161,7 +169,7 @@ impl Mechanics {
             .variants
             .iter()
             .copied()
-            .filter(|v| v.affects_rigid())
+            .filter(|v| v.is_torque())
             .collect();
         if torque.len() > 1 {
             return Err(ConfigError::invalid(
@@ -203,7 +211,7 @@ impl Mechanics {
                     }
                 }
                 Variant::FreeLsMin if has_spine => m.free_lock_initial = Some(LOCK_INITIAL_BOUNDS),
-                Variant::FreeTimes if has_spine => m.free_times = true,
+                Variant::FreeTimes => m.free_times = true,
                 other => {
                     return Err(ConfigError::invalid(
                         "variants",
