@@ -30,6 +30,21 @@ pub(crate) struct Kkt {
     residual_ratio_max: f64,
     residual: Vec<f64>,
     correction: Vec<f64>,
+    /// `SPINEJUMP_DUMP_KKT=path[:call]`: write the matrix of factorization number `call`
+    /// (1-based), or of every factorization (the last one stays), to `path`.
+    dump: Option<(std::path::PathBuf, Option<usize>)>,
+    factorizations: usize,
+}
+
+/// Parses `SPINEJUMP_DUMP_KKT` (see [`Kkt::dump`]).
+fn dump_request() -> Option<(std::path::PathBuf, Option<usize>)> {
+    let spec = std::env::var("SPINEJUMP_DUMP_KKT").ok()?;
+    match spec.rsplit_once(':') {
+        Some((path, call)) if call.parse::<usize>().is_ok() => {
+            Some((path.into(), call.parse().ok()))
+        }
+        _ => Some((spec.into(), None)),
+    }
 }
 
 /// Relative residual above which a solve counts as failed (IPOPT `residual_ratio_singular`).
@@ -74,6 +89,8 @@ impl Kkt {
             residual: vec![0.0; dim],
             correction: vec![0.0; dim],
             pattern,
+            dump: dump_request(),
+            factorizations: 0,
         })
     }
 
@@ -101,6 +118,20 @@ impl Kkt {
         }
         for r in 0..self.m {
             self.values[self.diag_pos[self.n + r]] -= delta_c;
+        }
+        self.factorizations += 1;
+        if let Some((path, call)) = &self.dump {
+            if call.is_none_or(|c| c == self.factorizations) {
+                let dump = crate::linear::KktDump {
+                    n: self.n,
+                    m: self.m,
+                    pattern: self.pattern.clone(),
+                    values: self.values.clone(),
+                };
+                if let Err(e) = dump.write(path) {
+                    eprintln!("SPINEJUMP_DUMP_KKT: cannot write {}: {e}", path.display());
+                }
+            }
         }
         let t = Instant::now();
         let result = self.solver.factorize(&self.values);

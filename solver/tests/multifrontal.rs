@@ -98,7 +98,10 @@ fn multifrontal_solvers(ordering: KktOrdering) -> Vec<(&'static str, Box<dyn Lin
             "u=0.5",
             Box::new(Multifrontal::with_params(
                 ordering,
-                MultifrontalParams { threshold: 0.5 },
+                MultifrontalParams {
+                    threshold: 0.5,
+                    ..Default::default()
+                },
             )),
         ),
     ]

@@ -7,10 +7,13 @@
 //! per sparsity pattern, a numeric factorization per iteration that reports the **inertia**
 //! (numbers of positive, negative and zero eigenvalues), and solves with the factor.
 
+mod dump;
 mod faer_ldlt;
 mod multifrontal;
+mod pairing;
 mod scaling;
 
+pub use dump::KktDump;
 pub use faer_ldlt::{FaerLdlt, Variant};
 pub use multifrontal::{Multifrontal, MultifrontalParams};
 pub use scaling::{ruiz_scaling, Scaled};

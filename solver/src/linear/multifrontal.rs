@@ -27,6 +27,7 @@
 //! value make the factorization report [`LinearSolverError::Singular`].
 
 use faer::linalg::matmul::triangular::{matmul as tri_matmul, BlockStructure};
+use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholeskyRaw, SymmetricOrdering,
 };
@@ -34,6 +35,7 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::SymbolicSparseColMatRef;
 use faer::{Accum, MatMut, MatRef, Par, Side};
 
+use super::pairing::paired_amd_order;
 use super::{block_inertia, Inertia, LinearSolver, LinearSolverError, SymmetricPattern};
 
 /// Pivots (1×1 values, 2×2 determinants) at or below this magnitude count as zero.
@@ -49,11 +51,18 @@ pub struct MultifrontalParams {
     /// largest other entry of its column (MA57's `CNTL(1)`, whose default 0.01 this is).
     /// Larger values are more stable (entries of `L` bounded by `1/u`) but delay more pivots.
     pub threshold: f64,
+    /// With the AMD ordering: order the compressed graph in which every row with a weak
+    /// diagonal is paired with a neighbour (see `pairing.rs`), computed from the values of
+    /// the first factorization after `analyze`. Cuts the delayed pivots of KKT matrices.
+    pub pair_weak_diagonals: bool,
 }
 
 impl Default for MultifrontalParams {
     fn default() -> Self {
-        MultifrontalParams { threshold: 0.01 }
+        MultifrontalParams {
+            threshold: 0.01,
+            pair_weak_diagonals: true,
+        }
     }
 }
 
@@ -61,6 +70,9 @@ impl Default for MultifrontalParams {
 pub struct Multifrontal {
     params: MultifrontalParams,
     ordering: crate::KktOrdering,
+    /// The analyzed pattern, kept until the symbolic phase is done (it waits for the first
+    /// values when the ordering pairs weak diagonals).
+    pattern: Option<SymmetricPattern>,
     symbolic: Option<Symbolic>,
     numeric: Numeric,
     factored: bool,
@@ -144,8 +156,12 @@ impl Multifrontal {
             params.threshold.clamp(f64::MIN_POSITIVE, 0.5)
         };
         Multifrontal {
-            params: MultifrontalParams { threshold },
+            params: MultifrontalParams {
+                threshold,
+                ..params
+            },
             ordering,
+            pattern: None,
             symbolic: None,
             numeric: Numeric::default(),
             factored: false,
@@ -158,6 +174,12 @@ impl Multifrontal {
         self.numeric.delayed
     }
 
+    /// Size (rows) of the largest front of the last factorization and the number of fronts.
+    pub fn largest_front(&self) -> (usize, usize) {
+        let max = self.numeric.nodes.iter().map(|f| f.rows.len()).max();
+        (max.unwrap_or(0), self.numeric.nodes.len())
+    }
+
     /// Number of 2×2 pivots in the last factorization.
     pub fn two_by_two_pivots(&self) -> usize {
         self.numeric.off.iter().filter(|v| **v != 0.0).count()
@@ -168,12 +190,44 @@ impl LinearSolver for Multifrontal {
     fn analyze(&mut self, pattern: &SymmetricPattern) -> Result<(), LinearSolverError> {
         self.factored = false;
         self.symbolic = None;
-        self.symbolic = Some(Symbolic::new(pattern, self.ordering)?);
+        self.pattern = None;
+        if pattern.col_ptr.len() != pattern.dim + 1
+            || pattern.col_ptr[pattern.dim] != pattern.row_idx.len()
+            || pattern.row_idx.iter().any(|&r| r >= pattern.dim)
+        {
+            return Err(LinearSolverError::Analysis("malformed pattern".into()));
+        }
+        if self.params.pair_weak_diagonals && self.ordering == crate::KktOrdering::Amd {
+            self.pattern = Some(pattern.clone());
+        } else {
+            self.symbolic = Some(Symbolic::new(pattern, self.ordering, None)?);
+        }
         Ok(())
     }
 
     fn factorize(&mut self, values: &[f64]) -> Result<Inertia, LinearSolverError> {
         self.factored = false;
+        if let Some(pattern) = &self.pattern {
+            if values.len() != pattern.nnz() {
+                return Err(LinearSolverError::Usage {
+                    expected: pattern.nnz(),
+                    got: values.len(),
+                });
+            }
+            if values.iter().any(|v| !v.is_finite()) {
+                return Err(LinearSolverError::Singular);
+            }
+            let fwd = paired_amd_order(pattern, values, self.params.threshold)
+                .map_err(LinearSolverError::Analysis)?;
+            // The paired order should always give a consistent assembly tree; should faer's
+            // symbolic analysis disagree, plain AMD is used instead.
+            let symbolic = match Symbolic::new(pattern, self.ordering, Some(&fwd)) {
+                Ok(s) => s,
+                Err(_) => Symbolic::new(pattern, self.ordering, None)?,
+            };
+            self.symbolic = Some(symbolic);
+            self.pattern = None;
+        }
         let sym = self.symbolic.as_ref().ok_or(LinearSolverError::Usage {
             expected: 0,
             got: values.len(),
@@ -216,9 +270,11 @@ impl LinearSolver for Multifrontal {
 }
 
 impl Symbolic {
+    /// The analysis with faer's ordering for `ordering`, or with `custom` (`fwd[new] = old`).
     fn new(
         pattern: &SymmetricPattern,
         ordering: crate::KktOrdering,
+        custom: Option<&[usize]>,
     ) -> Result<Symbolic, LinearSolverError> {
         let n = pattern.dim;
         let analysis = |msg: String| LinearSolverError::Analysis(msg);
@@ -235,9 +291,19 @@ impl Symbolic {
                 None,
                 &pattern.row_idx,
             );
-            let faer_ordering = match ordering {
-                crate::KktOrdering::Amd => SymmetricOrdering::Amd,
-                crate::KktOrdering::Natural => SymmetricOrdering::Identity,
+            let custom_perm = custom.map(|fwd| {
+                let mut inv = vec![0; n];
+                for (new, &old) in fwd.iter().enumerate() {
+                    inv[old] = new;
+                }
+                (fwd.to_vec(), inv)
+            });
+            let faer_ordering = match (&custom_perm, ordering) {
+                (Some((fwd, inv)), _) => {
+                    SymmetricOrdering::Custom(PermRef::new_checked(fwd, inv, n))
+                }
+                (None, crate::KktOrdering::Amd) => SymmetricOrdering::Amd,
+                (None, crate::KktOrdering::Natural) => SymmetricOrdering::Identity,
             };
             let symbolic = factorize_symbolic_cholesky(
                 sym,
@@ -299,6 +365,28 @@ impl Symbolic {
                     return Err(analysis("supernode pattern inside its own columns".into()));
                 }
                 parent[s] = col_sn[r];
+            }
+        }
+        // Each supernode's rows must lie in its parent's front (the extend-add relies on it).
+        let mut mark = vec![usize::MAX; n];
+        for s in 0..ns {
+            let p = parent[s];
+            if p == usize::MAX {
+                continue;
+            }
+            for c in sn_begin[p]..sn_begin[p + 1] {
+                mark[c] = s;
+            }
+            for &r in &sn_rows[sn_row_ptr[p]..sn_row_ptr[p + 1]] {
+                mark[r] = s;
+            }
+            if sn_rows[sn_row_ptr[s]..sn_row_ptr[s + 1]]
+                .iter()
+                .any(|&r| mark[r] != s)
+            {
+                return Err(analysis(format!(
+                    "supernode {s} has rows outside its parent {p}"
+                )));
             }
         }
         let mut children: Vec<Vec<usize>> = vec![Vec::new(); ns];
@@ -413,36 +501,38 @@ fn factor_front(
 ) -> Result<usize, LinearSolverError> {
     let at = |i: usize, j: usize| i + j * nf;
     let mut k = 0;
+    // Candidates in `untested..nfs` failed the test at an earlier step; they are retested
+    // only when no fresh candidate passes (their columns change only through updates), which
+    // keeps the search linear in the front size when many pivots must wait.
+    let mut untested = nfs;
     while k < nfs {
+        untested = untested.max(k);
         let mut choice = Pivot::None;
-        // Threshold search over the remaining fully summed candidates.
-        for j in k..nfs {
-            let col = &front[at(0, j)..at(nf, j)];
-            let mut gamma = 0.0f64;
-            let (mut r, mut ar) = (usize::MAX, 0.0f64);
-            for (i, v) in col.iter().enumerate().skip(k) {
-                if i == j {
-                    continue;
+        // Threshold search: fresh candidates first, failures moved behind them.
+        let j = k;
+        while j < untested {
+            match threshold_test(front, nf, nfs, k, j, u) {
+                Test::Pass(p) => {
+                    choice = p;
+                    break;
                 }
-                let a = v.abs();
-                gamma = gamma.max(a);
-                if i < nfs && a > ar {
-                    ar = a;
-                    r = i;
+                Test::ZeroColumn => return Err(LinearSolverError::Singular),
+                Test::Fail => {
+                    untested -= 1;
+                    swap_symmetric(front, rows, nf, nfs, j, untested);
                 }
             }
-            let ajj = col[j].abs();
-            if gamma == 0.0 && ajj == 0.0 {
-                // A zero column of the remaining matrix: singular.
-                return Err(LinearSolverError::Singular);
-            }
-            if ajj > ZERO_PIVOT && ajj >= u * gamma {
-                choice = Pivot::One(j);
-                break;
-            }
-            if r != usize::MAX && two_by_two_passes(front, nf, k, j, r, u) {
-                choice = Pivot::Two(j, r);
-                break;
+        }
+        if let Pivot::None = choice {
+            for j in untested..nfs {
+                match threshold_test(front, nf, nfs, k, j, u) {
+                    Test::Pass(p) => {
+                        choice = p;
+                        break;
+                    }
+                    Test::ZeroColumn => return Err(LinearSolverError::Singular),
+                    Test::Fail => {}
+                }
             }
         }
         if let Pivot::None = choice {
@@ -485,6 +575,42 @@ fn factor_front(
         }
     }
     Ok(k)
+}
+
+enum Test {
+    Pass(Pivot),
+    Fail,
+    /// The candidate's column of the remaining matrix is zero.
+    ZeroColumn,
+}
+
+/// The threshold tests of candidate `j` at step `k`: 1×1, else 2×2 with its largest fully
+/// summed off-diagonal partner.
+fn threshold_test(front: &[f64], nf: usize, nfs: usize, k: usize, j: usize, u: f64) -> Test {
+    let col = &front[j * nf..(j + 1) * nf];
+    let mut gamma = 0.0f64;
+    let (mut r, mut ar) = (usize::MAX, 0.0f64);
+    for (i, v) in col.iter().enumerate().skip(k) {
+        if i == j {
+            continue;
+        }
+        let a = v.abs();
+        gamma = gamma.max(a);
+        if i < nfs && a > ar {
+            ar = a;
+            r = i;
+        }
+    }
+    let ajj = col[j].abs();
+    if gamma == 0.0 && ajj == 0.0 {
+        Test::ZeroColumn
+    } else if ajj > ZERO_PIVOT && ajj >= u * gamma {
+        Test::Pass(Pivot::One(j))
+    } else if r != usize::MAX && two_by_two_passes(front, nf, k, j, r, u) {
+        Test::Pass(Pivot::Two(j, r))
+    } else {
+        Test::Fail
+    }
 }
 
 /// MA57's 2×2 test for the pivot `(j, r)` at step `k`.

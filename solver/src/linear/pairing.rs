@@ -1,0 +1,128 @@
+//! A fill-reducing ordering that keeps likely 2×2 pivots together (the idea of MA57's and
+//! MUMPS's compressed-graph orderings for augmented systems).
+//!
+//! In a KKT matrix the constraint rows have (nearly) zero diagonals. Plain AMD orders many of
+//! them as leaves of the elimination tree, where they cannot be pivots (nothing to pair
+//! with in the front) and are delayed upwards. Here every row whose diagonal is *weak*
+//! (`|a_ii| ≤ u max_{j≠i} |a_ij|`) is matched greedily with the unmatched neighbour of
+//! largest `|a_ij|`; each pair becomes one vertex of a compressed graph, AMD orders that
+//! graph, and each pair is expanded to two consecutive positions (partner first), so the two
+//! are eliminated in the same front as a 2×2 pivot or as two 1×1 pivots.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::amd;
+use faer::sparse::SymbolicSparseColMatRef;
+
+use super::SymmetricPattern;
+
+/// The ordering as `fwd[new] = old`, computed from the `values` of one matrix with this
+/// `pattern`; `u` is the weak-diagonal threshold. `Err` with a message if AMD fails.
+pub(crate) fn paired_amd_order(
+    pattern: &SymmetricPattern,
+    values: &[f64],
+    u: f64,
+) -> Result<Vec<usize>, String> {
+    let n = pattern.dim;
+    let mut diag = vec![0.0f64; n];
+    let mut off_max = vec![0.0f64; n];
+    for j in 0..n {
+        for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
+            let i = pattern.row_idx[k];
+            let a = values[k].abs();
+            if i == j {
+                diag[i] = a;
+            } else {
+                off_max[i] = off_max[i].max(a);
+                off_max[j] = off_max[j].max(a);
+            }
+        }
+    }
+    // Neighbour lists with magnitudes, both triangles.
+    let mut adj: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
+    for j in 0..n {
+        for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
+            let i = pattern.row_idx[k];
+            if i != j && values[k] != 0.0 {
+                adj[i].push((j, values[k].abs()));
+                adj[j].push((i, values[k].abs()));
+            }
+        }
+    }
+    let weak = |i: usize| off_max[i] > 0.0 && diag[i] <= u * off_max[i];
+    let mut mate = vec![usize::MAX; n];
+    for i in (0..n).filter(|&i| weak(i)) {
+        if mate[i] != usize::MAX {
+            continue;
+        }
+        let best = adj[i]
+            .iter()
+            .filter(|(j, _)| mate[*j] == usize::MAX)
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some(&(j, _)) = best {
+            mate[i] = j;
+            mate[j] = i;
+        }
+    }
+    // Compressed vertices: a pair is represented by its smaller index.
+    let mut vertex = vec![usize::MAX; n];
+    let mut members: Vec<[usize; 2]> = Vec::new();
+    for i in 0..n {
+        if vertex[i] != usize::MAX {
+            continue;
+        }
+        let v = members.len();
+        vertex[i] = v;
+        if mate[i] != usize::MAX {
+            vertex[mate[i]] = v;
+            // The partner of the weak row goes first.
+            let (a, b) = if weak(i) && !weak(mate[i]) {
+                (mate[i], i)
+            } else {
+                (i, mate[i])
+            };
+            members.push([a, b]);
+        } else {
+            members.push([i, usize::MAX]);
+        }
+    }
+    let nc = members.len();
+    let mut cols: Vec<Vec<usize>> = vec![Vec::new(); nc];
+    for j in 0..n {
+        for &i in &pattern.row_idx[pattern.col_ptr[j]..pattern.col_ptr[j + 1]] {
+            let (a, b) = (vertex[i], vertex[j]);
+            if a != b {
+                cols[a.max(b)].push(a.min(b));
+            }
+        }
+    }
+    let mut col_ptr = vec![0usize];
+    let mut row_idx = Vec::new();
+    for c in &mut cols {
+        c.sort_unstable();
+        c.dedup();
+        row_idx.extend_from_slice(c);
+        col_ptr.push(row_idx.len());
+    }
+    let graph = SymbolicSparseColMatRef::new_checked(nc, nc, &col_ptr, None, &row_idx);
+    let mut perm = vec![0usize; nc];
+    let mut perm_inv = vec![0usize; nc];
+    let mut buffer = MemBuffer::try_new(amd::order_scratch::<usize>(nc, row_idx.len()))
+        .map_err(|e| format!("{e:?}"))?;
+    amd::order(
+        &mut perm,
+        &mut perm_inv,
+        graph,
+        amd::Control::default(),
+        MemStack::new(&mut buffer),
+    )
+    .map_err(|e| format!("{e:?}"))?;
+    let mut fwd = Vec::with_capacity(n);
+    for &v in &perm {
+        for &i in &members[v] {
+            if i != usize::MAX {
+                fwd.push(i);
+            }
+        }
+    }
+    Ok(fwd)
+}
