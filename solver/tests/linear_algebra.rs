@@ -1,11 +1,20 @@
-//! The inertia reported by the sparse LDLᵀ is right on matrices with known inertia.
+//! The inertia reported by every sparse LDLᵀ (faer's and the multifrontal one, plain and
+//! equilibrated) is right on matrices with known inertia.
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use solver::linear::{
-    FaerLdlt, Inertia, LinearSolver, LinearSolverError, SymmetricPattern, Variant,
+    FaerLdlt, Inertia, LinearSolver, LinearSolverError, LinearSolverKind, SymmetricPattern, Variant,
 };
 use solver::KktOrdering;
+
+/// Every linear solver the KKT system can use.
+const ALL_KINDS: [LinearSolverKind; 4] = [
+    LinearSolverKind::Multifrontal,
+    LinearSolverKind::MultifrontalUnscaled,
+    LinearSolverKind::FaerLdlt,
+    LinearSolverKind::ScaledFaerLdlt,
+];
 
 /// `Q diag(d) Qᵀ` with a Householder reflection `Q` (exactly orthogonal), dense upper triangle.
 fn with_eigenvalues(d: &[f64], rng: &mut StdRng) -> (SymmetricPattern, Vec<f64>) {
@@ -46,15 +55,28 @@ fn dense_matrices_with_known_spectrum() {
             })
             .collect();
         let (pattern, values) = with_eigenvalues(&d, &mut rng);
-        for variant in [Variant::Simplicial, Variant::Supernodal] {
+        let kinds = [
+            LinearSolverKind::Multifrontal,
+            LinearSolverKind::MultifrontalUnscaled,
+            LinearSolverKind::ScaledFaerLdlt,
+        ];
+        let solvers = [Variant::Simplicial, Variant::Supernodal]
+            .into_iter()
+            .map(|v| (format!("faer {v:?}"), Some(v), None))
+            .chain(kinds.into_iter().map(|k| (format!("{k:?}"), None, Some(k))));
+        for (variant, faer_variant, kind) in solvers {
             for ordering in [KktOrdering::Amd, KktOrdering::Natural] {
-                let mut ldlt = FaerLdlt::with_variant(ordering, variant);
+                let mut ldlt: Box<dyn LinearSolver> = match (faer_variant, kind) {
+                    (Some(v), _) => Box::new(FaerLdlt::with_variant(ordering, v)),
+                    (None, Some(k)) => k.build(ordering),
+                    _ => unreachable!(),
+                };
                 ldlt.analyze(&pattern).unwrap();
                 match ldlt.factorize(&values) {
                     Ok(inertia) => assert_eq!(
                         inertia,
                         inertia_of(&d),
-                        "trial {trial} {variant:?} {ordering:?}"
+                        "trial {trial} {variant} {ordering:?}"
                     ),
                     // Without pivoting an exactly zero leading minor is possible but not
                     // for these random reflections.
@@ -107,16 +129,19 @@ fn kkt_matrices_have_n_positive_m_negative() {
         values[pos[k]] += v;
     }
     for ordering in [KktOrdering::Amd, KktOrdering::Natural] {
-        let mut ldlt = FaerLdlt::new(ordering);
-        ldlt.analyze(&pattern).unwrap();
-        assert_eq!(
-            ldlt.factorize(&values).unwrap(),
-            Inertia {
-                positive: n,
-                negative: m,
-                zero: 0
-            }
-        );
+        for kind in ALL_KINDS {
+            let mut ldlt = kind.build(ordering);
+            ldlt.analyze(&pattern).unwrap();
+            assert_eq!(
+                ldlt.factorize(&values).unwrap(),
+                Inertia {
+                    positive: n,
+                    negative: m,
+                    zero: 0
+                },
+                "{kind:?} {ordering:?}"
+            );
+        }
     }
     // Flip the Hessian: now it has n negative directions of which only m are compensated.
     let mut flipped = values.clone();
@@ -125,11 +150,13 @@ fn kkt_matrices_have_n_positive_m_negative() {
             flipped[pos[k]] = -vals[k];
         }
     }
-    let mut ldlt = FaerLdlt::new(KktOrdering::Amd);
-    ldlt.analyze(&pattern).unwrap();
-    let inertia = ldlt.factorize(&flipped).unwrap();
-    assert_eq!(inertia.positive + inertia.negative, n + m);
-    assert!(inertia.negative > m, "{inertia:?}");
+    for kind in ALL_KINDS {
+        let mut ldlt = kind.build(KktOrdering::Amd);
+        ldlt.analyze(&pattern).unwrap();
+        let inertia = ldlt.factorize(&flipped).unwrap();
+        assert_eq!(inertia.positive + inertia.negative, n + m, "{kind:?}");
+        assert!(inertia.negative > m, "{kind:?} {inertia:?}");
+    }
 }
 
 #[test]
@@ -146,6 +173,16 @@ fn singular_matrix_is_reported() {
     // Using the factorization after a failure is an error, not a panic.
     let mut rhs = vec![1.0, 1.0];
     assert!(ldlt.solve(&mut rhs).is_err());
+    for kind in ALL_KINDS {
+        let mut ldlt = kind.build(KktOrdering::Amd);
+        ldlt.analyze(&pattern).unwrap();
+        assert_eq!(
+            ldlt.factorize(&values),
+            Err(LinearSolverError::Singular),
+            "{kind:?}"
+        );
+        assert!(ldlt.solve(&mut rhs).is_err(), "{kind:?}");
+    }
 }
 
 /// `[[H, Jᵀ], [J, −δ_c I]]` with `H = diag(0, …, 0, 1, …, 1)` singular but positive definite on
@@ -183,12 +220,26 @@ fn singular_hessian_block_with_full_rank_jacobian() {
         negative: m,
         zero: 0,
     };
-    for ordering in [KktOrdering::Amd, KktOrdering::Natural] {
-        let mut ldlt = FaerLdlt::new(ordering);
+    for (ordering, kind) in [KktOrdering::Amd, KktOrdering::Natural]
+        .into_iter()
+        .flat_map(|o| ALL_KINDS.into_iter().map(move |k| (o, k)))
+    {
+        let mut ldlt = kind.build(ordering);
         ldlt.analyze(&pattern).unwrap();
         match ldlt.factorize(&values) {
-            Ok(inertia) => assert_eq!(inertia, expected, "{ordering:?}"),
-            Err(e) => assert_eq!(e, LinearSolverError::Singular, "{ordering:?}"),
+            Ok(inertia) => assert_eq!(inertia, expected, "{kind:?} {ordering:?}"),
+            // A factorization with pivoting across fronts must find the inertia of this
+            // nonsingular matrix; only faer's intranode pivoting may give up.
+            Err(e) => {
+                assert_eq!(e, LinearSolverError::Singular, "{kind:?} {ordering:?}");
+                assert!(
+                    matches!(
+                        kind,
+                        LinearSolverKind::FaerLdlt | LinearSolverKind::ScaledFaerLdlt
+                    ),
+                    "{kind:?} {ordering:?} must not report a nonsingular matrix singular"
+                );
+            }
         }
         let mut regularized = values.clone();
         for i in 0..n {

@@ -523,7 +523,10 @@ fn factor_front(
                 }
             }
         }
-        if let Pivot::None = choice {
+        // Retest the earlier failures, except in a root front, where Bunch–Kaufman then
+        // picks a stable pivot without the search (which would cost a pass over the
+        // remaining block per pivot).
+        if matches!(choice, Pivot::None) && !is_root {
             for j in untested..nfs {
                 match threshold_test(front, nf, nfs, k, j, u) {
                     Test::Pass(p) => {
