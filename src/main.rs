@@ -47,7 +47,7 @@ struct StudyArgs {
     #[command(flatten)]
     run: RunArgs,
     /// Starts per model and variant (the same for both models).
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = 4)]
     starts: usize,
     /// Seed of the random guesses.
     #[arg(long)]

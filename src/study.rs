@@ -66,6 +66,9 @@ pub struct ModelResult {
     /// The design of variant-specific decision variables, as `name = value` text
     /// (e.g. `l_s_min = 0.43 m`), empty for the default transcription.
     pub design: String,
+    /// The event times `[T0, T1, T2, T3, T4]` (s) of the best start (free under
+    /// `free-times`).
+    pub events: [f64; 5],
 }
 
 impl ModelResult {
@@ -104,6 +107,7 @@ impl ModelResult {
                 .sum(),
             max_violation: s.max_violation,
             design: outcome.jump.variant_design(&best.solution.x),
+            events: outcome.jump.event_times(&best.solution.x),
         }
     }
 }
@@ -112,6 +116,10 @@ impl ModelResult {
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct StudyRow {
     pub variant: Option<Variant>,
+    /// The row's name: the variant's, `default`, or [`UNIFORM_CHECK`].
+    pub label: String,
+    /// What the row changes.
+    pub note: String,
     pub rigid: ModelResult,
     /// Whether the rigid result is the default one (the variant does not change it).
     pub rigid_is_default: bool,
@@ -119,9 +127,9 @@ pub struct StudyRow {
 }
 
 impl StudyRow {
-    /// The variant's name (`default` for none).
-    pub fn name(&self) -> &'static str {
-        self.variant.map_or("default", Variant::name)
+    /// The row's name (`default` for none).
+    pub fn name(&self) -> &str {
+        &self.label
     }
 
     /// Relative gain of the hybrid over the rigid jump, `(D_h - D_r) / D_r`.
@@ -129,6 +137,11 @@ impl StudyRow {
         (self.hybrid.d - self.rigid.d) / self.rigid.d
     }
 }
+
+/// The label of the row that re-solves the `free-times` hybrid optimum's `T3`, `T4`
+/// (rounded to the grid) on the uniform grid: a longer jump there is the timing's, one that
+/// vanishes was the stretched grid's.
+pub const UNIFORM_CHECK: &str = "free-times-uniform";
 
 /// The study's outcome.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -188,7 +201,8 @@ pub fn run(o: &StudyOptions) -> Result<Study, JumpError> {
         }
     }
     let bar = if o.progress {
-        let b = indicatif::ProgressBar::new(jobs.len() as u64);
+        let extra = u64::from(o.variants.contains(&Variant::FreeTimes));
+        let b = indicatif::ProgressBar::new(jobs.len() as u64 + extra);
         b.set_style(
             indicatif::ProgressStyle::with_template(
                 "study [{elapsed_precise}] {bar:30} {pos}/{len} solves  {msg}",
@@ -208,7 +222,6 @@ pub fn run(o: &StudyOptions) -> Result<Study, JumpError> {
         results.push((v, model, ModelResult::of(&outcome)));
         bar.inc(1);
     }
-    bar.finish_and_clear();
     let find = |v: Option<Variant>, model: &str| {
         results
             .iter()
@@ -225,11 +238,47 @@ pub fn run(o: &StudyOptions) -> Result<Study, JumpError> {
         };
         rows.push(StudyRow {
             variant: v,
+            label: v.map_or("default", Variant::name).to_string(),
+            note: v
+                .map_or("the spec's conventions", Variant::describe)
+                .to_string(),
             rigid,
             rigid_is_default,
             hybrid,
         });
     }
+    // The free-times optimum's schedule, rounded to the grid, on the uniform grid.
+    let free = rows
+        .iter()
+        .find(|r| r.variant == Some(Variant::FreeTimes))
+        .map(|r| r.hybrid.events);
+    if let (Some(ev), Some(rigid)) = (free, find(None, "rigid")) {
+        let ts = o.base.schedule.time_step;
+        let t0 = o.base.schedule.times[0];
+        let snap = |t: f64| t0 + ((t - t0) / ts).round() * ts;
+        let (t3, mut t4) = (snap(ev[3]), snap(ev[4]));
+        if t4 <= t3 {
+            t4 = t3 + ts;
+        }
+        let dir = o.out.join(UNIFORM_CHECK).join("hybrid");
+        let mut c = config_for(&o.base, "hybrid", None, o.starts, &dir)?;
+        c.schedule.times[3] = t3;
+        c.schedule.times[4] = t4;
+        bar.set_message(format!("{UNIFORM_CHECK} / hybrid"));
+        let outcome = run::run(&c)?;
+        run::write(&outcome, &dir)?;
+        rows.push(StudyRow {
+            variant: None,
+            label: UNIFORM_CHECK.to_string(),
+            note: format!(
+                "the free-times hybrid's T3 = {t3:.2} s, T4 = {t4:.2} s (rounded to the grid) on the uniform grid, against the default rigid"
+            ),
+            rigid,
+            rigid_is_default: true,
+            hybrid: ModelResult::of(&outcome),
+        });
+    }
+    bar.finish_and_clear();
     let study = Study {
         rows,
         starts: o.starts,
@@ -293,7 +342,7 @@ pub fn table(study: &Study) -> String {
             r.name(),
             if b.model != "hybrid" { format!(" ({})", b.model) } else { String::new() },
             a.d,
-            if r.rigid_is_default && r.variant.is_some() { " (default)" } else { "" },
+            if r.rigid_is_default && r.label != "default" { " (default)" } else { "" },
             b.d,
             100.0 * r.gain(),
             opt(b.k_s, 1),
@@ -336,13 +385,7 @@ pub fn report(study: &Study) -> String {
     o.push_str(&table(study));
     let _ = writeln!(o, "\nVariants:\n");
     for r in &study.rows {
-        let _ = writeln!(
-            o,
-            "- `{}`: {}",
-            r.name(),
-            r.variant
-                .map_or("the spec's conventions", Variant::describe)
-        );
+        let _ = writeln!(o, "- `{}`: {}", r.name(), r.note);
     }
     let _ = writeln!(
         o,
@@ -412,6 +455,7 @@ mod tests {
             total_seconds: 5.0,
             max_violation: 1e-10,
             design: String::new(),
+            events: [0.0, 0.5, 1.0, 0.4, 0.8],
         }
     }
 
@@ -420,12 +464,16 @@ mod tests {
             rows: vec![
                 StudyRow {
                     variant: None,
+                    label: "default".into(),
+                    note: "spec".into(),
                     rigid: result("rigid", "Solved", true, 4.5),
                     rigid_is_default: true,
                     hybrid: result("hybrid", "MaxWallTime", false, 4.5 * 1.1),
                 },
                 StudyRow {
                     variant: Some(Variant::Implicit),
+                    label: "implicit".into(),
+                    note: "implicit".into(),
                     rigid: result("rigid", "Solved", true, 4.5),
                     rigid_is_default: true,
                     hybrid: result("hybrid_implicit", "Solved", true, 4.5 * 0.98),

@@ -39,7 +39,8 @@ pub fn gains(stem: &Path, bars: &[GainBar], paper_gain: f64) -> Result<FigureFil
     let hi = pct.iter().copied().fold(0.0f64, f64::max).max(paper);
     let (y_lo, y_hi) = padded(lo, hi, 0.08);
     let n = bars.len();
-    let width = (160 + 110 * n as u32).max(600);
+    let labels: Vec<String> = bars.iter().map(|b| b.label.clone()).collect();
+    let width = (160 + 150 * n as u32).max(600);
     let (svg, png) = write_figure(stem, (width, 560), |root| {
         let mut chart = ChartBuilder::on(root)
             .caption(
@@ -47,54 +48,60 @@ pub fn gains(stem: &Path, bars: &[GainBar], paper_gain: f64) -> Result<FigureFil
                 title_font(),
             )
             .margin(15)
-            .x_label_area_size(90)
+            .x_label_area_size(40)
             .y_label_area_size(70)
-            .build_cartesian_2d(0.0..n as f64, y_lo..y_hi)?;
+            // Segments 0..=last: one per bar (plotters' segmented ranges include their end).
+            .build_cartesian_2d((0..(n as i32 - 1).max(1)).into_segmented(), y_lo..y_hi)?;
         chart
             .configure_mesh()
             .disable_x_mesh()
-            .x_labels(0)
+            .x_labels(n)
+            .x_label_formatter(&|v| match v {
+                SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => {
+                    labels.get(*i as usize).cloned().unwrap_or_default()
+                }
+                SegmentValue::Last => String::new(),
+            })
             .y_desc("gain (D_hybrid - D_rigid) / D_rigid  (%)")
             .y_label_formatter(&|v| tick(*v))
-            .label_style(label_font())
+            .label_style(note_font())
             .axis_desc_style(label_font())
             .light_line_style(TRANSPARENT)
             .bold_line_style(RGBColor(225, 225, 225))
             .draw()?;
         let c = series_color(0);
         for (i, (b, v)) in bars.iter().zip(&pct).enumerate() {
-            let x0 = i as f64 + 0.15;
-            let x1 = i as f64 + 0.85;
+            let i = i as i32;
             let style = if b.converged {
                 c.filled()
             } else {
                 c.stroke_width(2)
             };
-            chart.draw_series(std::iter::once(Rectangle::new(
-                [(x0, 0.0), (x1, *v)],
+            let mut bar = Rectangle::new(
+                [
+                    (SegmentValue::Exact(i), 0.0),
+                    (SegmentValue::Exact(i + 1), *v),
+                ],
                 style,
-            )))?;
+            );
+            bar.set_margin(0, 0, 18, 18);
+            chart.draw_series(std::iter::once(bar))?;
             let text = format!("{v:+.1} %{}", if b.converged { "" } else { " (not conv.)" });
             let y = if *v >= 0.0 { *v } else { 0.0 };
             chart.draw_series(std::iter::once(Text::new(
                 text,
-                (i as f64 + 0.12, y + 0.02 * (y_hi - y_lo)),
-                note_font(),
-            )))?;
-            chart.draw_series(std::iter::once(Text::new(
-                b.label.clone(),
-                (i as f64 + 0.1, y_lo - 0.04 * (y_hi - y_lo)),
+                (SegmentValue::Exact(i), y + 0.03 * (y_hi - y_lo)),
                 note_font(),
             )))?;
         }
         chart.draw_series(std::iter::once(PathElement::new(
-            vec![(0.0, 0.0), (n as f64, 0.0)],
+            vec![(SegmentValue::Exact(0), 0.0), (SegmentValue::Last, 0.0)],
             BLACK.stroke_width(1),
         )))?;
         let red = series_color(1);
         chart
             .draw_series(DashedLineSeries::new(
-                vec![(0.0, paper), (n as f64, paper)],
+                vec![(SegmentValue::Exact(0), paper), (SegmentValue::Last, paper)],
                 8,
                 5,
                 red.stroke_width(2),
