@@ -41,6 +41,10 @@ use super::{block_inertia, Inertia, LinearSolver, LinearSolverError, SymmetricPa
 /// Pivots (1×1 values, 2×2 determinants) at or below this magnitude count as zero.
 pub const ZERO_PIVOT: f64 = 1e-300;
 
+/// Contribution-block updates with at least this many multiply-adds (`nc² ne`) use faer's
+/// dense product; smaller ones a plain loop.
+const DENSE_PRODUCT_MIN: usize = 32 * 32 * 16;
+
 /// Bunch–Kaufman's α = (1 + √17)/8, minimizing the element growth bound.
 const BK_ALPHA: f64 = 0.640_388_203_202_208;
 
@@ -115,12 +119,15 @@ struct NodeFactor {
     pivot_offset: usize,
 }
 
-/// A contribution block waiting for its parent: the rows (delayed pivots first) and the
-/// lower triangle of the dense Schur complement, column-major.
+/// A contribution block waiting for its parent on the contribution stack: `m` rows (the
+/// first `n_delayed` of them delayed pivots) at `cb_rows[row_start..]`, and the lower
+/// triangle of the dense Schur complement packed by columns at `cb_values[value_start..]`.
+#[derive(Clone, Copy)]
 struct Contribution {
-    rows: Vec<usize>,
+    row_start: usize,
+    value_start: usize,
+    m: usize,
     n_delayed: usize,
-    values: Vec<f64>,
 }
 
 #[derive(Default)]
@@ -135,6 +142,8 @@ struct Numeric {
     /// Local position of a global index in the current front (`usize::MAX` if absent).
     pos: Vec<usize>,
     stack: Vec<Contribution>,
+    cb_rows: Vec<usize>,
+    cb_values: Vec<f64>,
     x: Vec<f64>,
     local: Vec<f64>,
     /// Pivots delayed at least once in the last factorization (a diagnostic).
@@ -591,47 +600,59 @@ enum Test {
 /// summed off-diagonal partner.
 fn threshold_test(front: &[f64], nf: usize, nfs: usize, k: usize, j: usize, u: f64) -> Test {
     let col = &front[j * nf..(j + 1) * nf];
-    let mut gamma = 0.0f64;
-    let (mut r, mut ar) = (usize::MAX, 0.0f64);
-    for (i, v) in col.iter().enumerate().skip(k) {
-        if i == j {
-            continue;
-        }
+    // The two largest off-diagonal magnitudes among the fully summed rows (the largest is
+    // the 2×2 partner `r`), and the largest among the other rows.
+    let (mut r, mut ar, mut ar2) = (usize::MAX, 0.0f64, 0.0f64);
+    for (i, v) in col[..nfs].iter().enumerate().skip(k) {
         let a = v.abs();
-        gamma = gamma.max(a);
-        if i < nfs && a > ar {
-            ar = a;
-            r = i;
+        if i != j {
+            if a > ar {
+                ar2 = ar;
+                ar = a;
+                r = i;
+            } else if a > ar2 {
+                ar2 = a;
+            }
         }
     }
+    let rest = col[nfs..].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let gamma = ar.max(rest);
     let ajj = col[j].abs();
     if gamma == 0.0 && ajj == 0.0 {
         Test::ZeroColumn
     } else if ajj > ZERO_PIVOT && ajj >= u * gamma {
         Test::Pass(Pivot::One(j))
-    } else if r != usize::MAX && two_by_two_passes(front, nf, k, j, r, u) {
+    } else if r != usize::MAX && two_by_two_passes(front, nf, k, j, r, ar2.max(rest), u) {
         Test::Pass(Pivot::Two(j, r))
     } else {
         Test::Fail
     }
 }
 
-/// MA57's 2×2 test for the pivot `(j, r)` at step `k`.
-fn two_by_two_passes(front: &[f64], nf: usize, k: usize, j: usize, r: usize, u: f64) -> bool {
+/// MA57's 2×2 test for the pivot `(j, r)` at step `k`; `gj` is the largest magnitude in
+/// column `j` outside rows `j` and `r`.
+fn two_by_two_passes(
+    front: &[f64],
+    nf: usize,
+    k: usize,
+    j: usize,
+    r: usize,
+    gj: f64,
+    u: f64,
+) -> bool {
     let at = |i: usize, c: usize| i + c * nf;
     let (a, b, c) = (front[at(j, j)], front[at(r, j)], front[at(r, r)]);
     let det = a * c - b * b;
     if b == 0.0 || !(det.abs() > ZERO_PIVOT) || !det.is_finite() {
         return false;
     }
-    let max_except = |col: usize| {
-        front[at(k, col)..at(nf, col)]
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| i + k != j && i + k != r)
-            .fold(0.0f64, |m, (_, v)| m.max(v.abs()))
-    };
-    let (gj, gr) = (max_except(j), max_except(r));
+    let col_r = &front[at(0, r)..at(nf, r)];
+    let mut gr = 0.0f64;
+    for (i, v) in col_r.iter().enumerate().skip(k) {
+        if i != j && i != r {
+            gr = gr.max(v.abs());
+        }
+    }
     let adet = det.abs();
     (c.abs() * gj + b.abs() * gr) * u <= adet && (b.abs() * gj + a.abs() * gr) * u <= adet
 }
@@ -755,6 +776,8 @@ impl Numeric {
         self.diag.clear();
         self.off.clear();
         self.stack.clear();
+        self.cb_rows.clear();
+        self.cb_values.clear();
         self.delayed = 0;
         self.nodes.resize_with(ns, NodeFactor::default);
         let result = (|| {
@@ -781,7 +804,7 @@ impl Numeric {
         let rows = &mut node.rows;
         rows.clear();
         for cb in &self.stack[kids..] {
-            rows.extend_from_slice(&cb.rows[..cb.n_delayed]);
+            rows.extend_from_slice(&self.cb_rows[cb.row_start..cb.row_start + cb.n_delayed]);
         }
         let (b, e) = (sym.sn_begin[s], sym.sn_begin[s + 1]);
         rows.extend(b..e);
@@ -803,16 +826,25 @@ impl Numeric {
             }
         }
         // Extend-add of the children's contribution blocks into the lower triangle.
-        for cb in self.stack.drain(kids..) {
-            let m = cb.rows.len();
+        for cb in &self.stack[kids..] {
+            let m = cb.m;
+            let cb_rows = &self.cb_rows[cb.row_start..cb.row_start + m];
+            let mut v = cb.value_start;
             for q in 0..m {
-                let lq = self.pos[cb.rows[q]];
-                for p in q..m {
-                    let lp = self.pos[cb.rows[p]];
+                let lq = self.pos[cb_rows[q]];
+                for &row in &cb_rows[q..] {
+                    let lp = self.pos[row];
                     let (hi, lo) = (lp.max(lq), lp.min(lq));
-                    front[hi + lo * nf] += cb.values[p + q * m];
+                    front[hi + lo * nf] += self.cb_values[v];
+                    v += 1;
                 }
             }
+        }
+        // The children's blocks are consumed: pop them (they are on top of the stack).
+        if let Some(first) = self.stack.get(kids).copied() {
+            self.cb_rows.truncate(first.row_start);
+            self.cb_values.truncate(first.value_start);
+            self.stack.truncate(kids);
         }
         // Mirror the fully summed block into its upper triangle.
         for c in 0..nfs {
@@ -865,34 +897,54 @@ impl Numeric {
                     k += 1;
                 }
             }
-            let l2 = MatRef::from_column_major_slice_with_stride(&l_part[nfs..], nc, ne, nf);
-            let w = MatRef::from_column_major_slice(work, nc, ne);
-            let c = MatMut::from_column_major_slice_with_stride_mut(&mut c_part[nfs..], nc, nc, nf);
-            tri_matmul(
-                c,
-                BlockStructure::TriangularLower,
-                Accum::Add,
-                w,
-                BlockStructure::Rectangular,
-                l2.transpose(),
-                BlockStructure::Rectangular,
-                -1.0,
-                Par::Seq,
-            );
+            if nc * nc * ne >= DENSE_PRODUCT_MIN {
+                let l2 = MatRef::from_column_major_slice_with_stride(&l_part[nfs..], nc, ne, nf);
+                let w = MatRef::from_column_major_slice(work, nc, ne);
+                let c =
+                    MatMut::from_column_major_slice_with_stride_mut(&mut c_part[nfs..], nc, nc, nf);
+                tri_matmul(
+                    c,
+                    BlockStructure::TriangularLower,
+                    Accum::Add,
+                    w,
+                    BlockStructure::Rectangular,
+                    l2.transpose(),
+                    BlockStructure::Rectangular,
+                    -1.0,
+                    Par::Seq,
+                );
+            } else {
+                // Small blocks: plain column updates (faer's product has a fixed cost).
+                for q in 0..nc {
+                    let col = &mut c_part[q * nf + nfs..(q + 1) * nf];
+                    for k in 0..ne {
+                        let f = work[q + k * nc];
+                        if f == 0.0 {
+                            continue;
+                        }
+                        let l = &l_part[k * nf + nfs..(k + 1) * nf];
+                        for (c, l) in col[q..].iter_mut().zip(&l[q..]) {
+                            *c -= l * f;
+                        }
+                    }
+                }
+            }
         }
         // The contribution block for the parent: delayed pivots first, then the rest.
         if !sym.is_root[s] {
             let m = nf - ne;
-            let mut values_cb = vec![0.0; m * m];
+            let cb = Contribution {
+                row_start: self.cb_rows.len(),
+                value_start: self.cb_values.len(),
+                m,
+                n_delayed: nfs - ne,
+            };
+            self.cb_rows.extend_from_slice(&rows[ne..]);
             for q in 0..m {
                 let src = &front[(ne + q) * nf + ne..(ne + q + 1) * nf];
-                values_cb[q * m + q..(q + 1) * m].copy_from_slice(&src[q..]);
+                self.cb_values.extend_from_slice(&src[q..]);
             }
-            self.stack.push(Contribution {
-                rows: rows[ne..].to_vec(),
-                n_delayed: nfs - ne,
-                values: values_cb,
-            });
+            self.stack.push(cb);
         }
         node.ne = ne;
         node.l.clear();
