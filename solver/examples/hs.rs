@@ -2,7 +2,9 @@
 //! per problem. With `--features ipopt` every problem is also solved by IPOPT from the same
 //! start, and both iteration counts, both times and their ratios are printed.
 //!
-//! `cargo run --release -p solver --example hs [NAME ...] [-v] [--adaptive] [--repeat N]`
+//! `cargo run --release -p solver --example hs [NAME ...] [-v] [--adaptive] [--inertia-free]
+//! [--repeat N]` (`--inertia-free`: `Settings::inertia_free`, the curvature test instead of
+//! the inertia).
 
 use solver::collection::hock_schittkowski;
 use solver::{MuStrategy, Settings, Solver};
@@ -11,6 +13,7 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let verbose = args.iter().any(|a| a == "-v");
     let adaptive = args.iter().any(|a| a == "--adaptive");
+    let inertia_free = args.iter().any(|a| a == "--inertia-free");
     let repeat: usize = args
         .iter()
         .position(|a| a == "--repeat")
@@ -29,6 +32,7 @@ fn main() {
         } else {
             MuStrategy::Monotone
         },
+        inertia_free,
         ..Settings::default()
     };
     let solver = match Solver::new(settings.clone()) {

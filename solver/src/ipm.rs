@@ -583,24 +583,49 @@ fn run(
         for r in 0..m {
             rhs[n + r] = -ev.c[r];
         }
-        let mut at_least = 0.0;
-        let mut solved = false;
-        for _ in 0..20 {
-            if let Err(e) = ic.factorize(&mut kkt, &hess, &ev.jac, &diag, mu, at_least, s) {
+        let solved = if s.inertia_free {
+            // The curvature test needs the step, so the driver solves as well.
+            if let Err(e) = ic.factorize_curvature_tested(
+                &mut kkt,
+                &hess_structure,
+                &hess,
+                &ev.jac,
+                &diag,
+                mu,
+                &rhs,
+                &mut sol,
+                s,
+            ) {
                 ctx.factor_time += kkt.factor_time - recorded;
                 return fail(
                     it,
                     mu,
                     Status::NumericalTrouble,
-                    format!("inertia correction failed: {e:?}"),
+                    format!("inertia-free regularization failed: {e:?}"),
                 );
             }
-            if kkt.solve(&rhs, &mut sol).is_ok() {
-                solved = true;
-                break;
+            true
+        } else {
+            let mut at_least = 0.0;
+            let mut solved = false;
+            for _ in 0..20 {
+                if let Err(e) = ic.factorize(&mut kkt, &hess, &ev.jac, &diag, mu, at_least, s) {
+                    ctx.factor_time += kkt.factor_time - recorded;
+                    return fail(
+                        it,
+                        mu,
+                        Status::NumericalTrouble,
+                        format!("inertia correction failed: {e:?}"),
+                    );
+                }
+                if kkt.solve(&rhs, &mut sol).is_ok() {
+                    solved = true;
+                    break;
+                }
+                at_least = ic.delta_w.max(s.min_hessian_perturbation.max(1e-20));
             }
-            at_least = ic.delta_w.max(s.min_hessian_perturbation.max(1e-20));
-        }
+            solved
+        };
         ctx.factor_time += kkt.factor_time - recorded;
         recorded = kkt.factor_time;
         if !solved {

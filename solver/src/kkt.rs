@@ -267,6 +267,13 @@ impl InertiaCorrection {
                 Err(e) => return Err(CorrectionFailure::Linear(e)),
             }
         }
+        self.record(delta_w, delta_c, used_delta_c);
+        Ok(())
+    }
+
+    /// Remembers the accepted perturbations (δ_w for the next iteration's first trial, and
+    /// IPOPT's `jac_degenerate` count of iterations that needed δ_c).
+    fn record(&mut self, delta_w: f64, delta_c: f64, used_delta_c: bool) {
         if delta_w > 0.0 {
             self.delta_w_last = delta_w;
         }
@@ -280,7 +287,136 @@ impl InertiaCorrection {
         }
         self.delta_w = delta_w;
         self.delta_c = delta_c;
+    }
+
+    /// The inertia-free counterpart of [`InertiaCorrection::factorize`] (Chiang & Zavala
+    /// 2016; `Settings::inertia_free`): factorizes with the smallest perturbation whose step
+    /// passes the curvature test, and leaves that step in `sol`.
+    ///
+    /// `rhs = (−∇φ − Jᵀy, −c)` is the Newton right-hand side, so `g = −rhs[..n]` is the
+    /// gradient of the barrier Lagrangian. Each trial solves for the full step `d` and for
+    /// the normal step `n` (right-hand side `(0, −c)`); the tangential part is `t = d_x − n_x`
+    /// and the step is accepted when
+    /// `tᵀ(W + Σ + δ_w I)t + max(tᵀ(W + Σ + δ_w I)n − gᵀn, 0) ≥ κ tᵀt`.
+    /// With δ_c = 0 the tangential part lies in the null space of `J`, where
+    /// `tᵀ(W + Σ + δ_w I)t = −gᵀt`: the test asks for a descent direction of the barrier
+    /// function's quadratic model along the constraints. A factorization that reports
+    /// singularity gets δ_c first and then δ_w, as in IPOPT; a solve that stays inaccurate
+    /// raises δ_w. The inertia itself is never consulted.
+    #[allow(clippy::too_many_arguments)]
+    pub fn factorize_curvature_tested(
+        &mut self,
+        kkt: &mut Kkt,
+        hess_structure: &[(usize, usize)],
+        hess: &[f64],
+        jac: &[f64],
+        diag: &[f64],
+        mu: f64,
+        rhs: &[f64],
+        sol: &mut [f64],
+        s: &Settings,
+    ) -> Result<(), CorrectionFailure> {
+        let n = kkt.n;
+        let delta_c_value =
+            s.jacobian_regularization_value * mu.powf(s.jacobian_regularization_exponent);
+        let mut delta_c = if self.jac_degenerate {
+            delta_c_value
+        } else {
+            0.0
+        };
+        let mut delta_w = 0.0;
+        let mut used_delta_c = delta_c > 0.0;
+        let mut rhs_normal = rhs.to_vec();
+        rhs_normal[..n].iter_mut().for_each(|v| *v = 0.0);
+        let mut normal = vec![0.0; rhs.len()];
+        let mut tangential = vec![0.0; n];
+        let mut product = vec![0.0; n];
+        loop {
+            if delta_w > s.max_hessian_perturbation {
+                return Err(CorrectionFailure::TooLarge);
+            }
+            let singular = match kkt.factorize(hess, jac, diag, delta_w, delta_c) {
+                Ok(inertia) => inertia.zero > 0,
+                Err(LinearSolverError::Singular) => true,
+                Err(e) => return Err(CorrectionFailure::Linear(e)),
+            };
+            if singular {
+                if delta_c == 0.0 {
+                    delta_c = delta_c_value;
+                    used_delta_c = true;
+                } else {
+                    delta_w = self.next_delta_w(delta_w, s);
+                }
+                continue;
+            }
+            let solved = match (kkt.solve(rhs, sol), kkt.solve(&rhs_normal, &mut normal)) {
+                (Ok(_), Ok(_)) => true,
+                (Err(LinearSolverError::Singular), _) | (_, Err(LinearSolverError::Singular)) => {
+                    false
+                }
+                (Err(e), _) | (_, Err(e)) => return Err(CorrectionFailure::Linear(e)),
+            };
+            if solved {
+                for i in 0..n {
+                    tangential[i] = sol[i] - normal[i];
+                }
+                let curvature = curvature_margin(
+                    hess_structure,
+                    hess,
+                    diag,
+                    delta_w,
+                    &tangential,
+                    &normal[..n],
+                    &rhs[..n],
+                    s.inertia_free_tol,
+                    &mut product,
+                );
+                if curvature >= 0.0 {
+                    break;
+                }
+            }
+            delta_w = self.next_delta_w(delta_w, s);
+        }
+        self.record(delta_w, delta_c, used_delta_c);
         Ok(())
+    }
+}
+
+/// The margin of the inertia-free curvature test (accepted when `>= 0`):
+/// `tᵀH t + max(tᵀH n − gᵀn, 0) − κ tᵀt` with `H = W + Σ + δ_w I`, `W` given by its lower
+/// triangle (`hess_structure`, `hess`; an empty `hess` is a zero Hessian), `Σ = diag`, and
+/// `g = −minus_g`. `product` is workspace of length `t.len()` (it ends holding `H t`).
+/// A non-finite margin (a NaN step) is reported as `-∞`.
+#[allow(clippy::too_many_arguments)]
+fn curvature_margin(
+    hess_structure: &[(usize, usize)],
+    hess: &[f64],
+    diag: &[f64],
+    delta_w: f64,
+    t: &[f64],
+    normal: &[f64],
+    minus_g: &[f64],
+    kappa: f64,
+    product: &mut [f64],
+) -> f64 {
+    for i in 0..t.len() {
+        product[i] = (diag[i] + delta_w) * t[i];
+    }
+    for (&(i, j), &h) in hess_structure.iter().zip(hess) {
+        product[i] += h * t[j];
+        if i != j {
+            product[j] += h * t[i];
+        }
+    }
+    let dot = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(x, y)| x * y).sum() };
+    let tht = dot(product, t);
+    let thn = dot(product, normal);
+    let gn = -dot(minus_g, normal);
+    let margin = tht + (thn - gn).max(0.0) - kappa * dot(t, t);
+    if margin.is_finite() {
+        margin
+    } else {
+        f64::NEG_INFINITY
     }
 }
 
@@ -312,5 +448,97 @@ mod tests {
         assert!(((1.0 + dw) * sol[0] + sol[2] - 1.0).abs() < 1e-10);
         assert!(((-1.0 + dw) * sol[1] - 2.0).abs() < 1e-10);
         assert!((sol[0] - dc * sol[2] - 3.0).abs() < 1e-10);
+    }
+    /// The same matrices through the inertia-free driver. With `J = [0, 1]` the negative
+    /// curvature of `W = diag(1, −1)` is in the range of `Jᵀ`, the tangential step sees only
+    /// the positive curvature and δ_w = 0 passes. With `J = [1, 0]` it lies in the null space;
+    /// for `g = (0, 1)` the unperturbed tangential step `t₂ = 1/(1 − δ_w)` goes uphill
+    /// (`gᵀt > 0`), so the test must push δ_w above 1, where the step turns downhill.
+    #[test]
+    fn curvature_test_raises_delta_w_only_for_null_space_negative_curvature() {
+        let s = Settings {
+            inertia_free: true,
+            ..Settings::default()
+        };
+        let hs = [(0, 0), (1, 1)];
+        let rhs = [0.0, -1.0, -0.5];
+        let mut sol = [0.0; 3];
+        let mut kkt = Kkt::new(2, 1, &hs, &[(0, 1)], &s).unwrap();
+        let mut ic = InertiaCorrection::default();
+        ic.factorize_curvature_tested(
+            &mut kkt,
+            &hs,
+            &[1.0, -1.0],
+            &[1.0],
+            &[0.0, 0.0],
+            0.1,
+            &rhs,
+            &mut sol,
+            &s,
+        )
+        .unwrap();
+        assert_eq!(ic.delta_w, 0.0);
+        assert!((sol[1] - (-0.5)).abs() < 1e-12, "sol = {sol:?}");
+
+        let mut kkt = Kkt::new(2, 1, &hs, &[(0, 0)], &s).unwrap();
+        let mut ic = InertiaCorrection::default();
+        ic.factorize_curvature_tested(
+            &mut kkt,
+            &hs,
+            &[1.0, -1.0],
+            &[1.0],
+            &[0.0, 0.0],
+            0.1,
+            &rhs,
+            &mut sol,
+            &s,
+        )
+        .unwrap();
+        assert!(ic.delta_w > 1.0, "delta_w = {}", ic.delta_w);
+        // The returned step is the one of the accepted matrix, and it descends: g·dx < 0.
+        let dw = ic.delta_w;
+        assert!(
+            (sol[1] - (-1.0 / (dw - 1.0))).abs() < 1e-10,
+            "sol = {sol:?}"
+        );
+        assert!(sol[1] < 0.0);
+        // The normal step carries the constraint: J dx = −c (up to the δ_c that the
+        // singular trial at δ_w = 1 switched on).
+        assert!((sol[0] - (-0.5)).abs() < 1e-6, "sol = {sol:?}");
+    }
+
+    /// The margin of the test itself on a hand-computed case:
+    /// `H = [[2, 1], [1, 3]] + diag(0.5, 0) + 0.25 I`, `t = (1, −1)`, `n = (0, 2)`,
+    /// `g = (1, −1)`: `tᵀHt = 2.75 − 2 + 3.25 = 4`, `tᵀHn = 2 (1 − 3.25) = −4.5`,
+    /// `gᵀn = −2`, so the margin is `4 + max(−4.5 + 2, 0) − κ·2`.
+    #[test]
+    fn curvature_margin_by_hand() {
+        let mut work = [0.0; 2];
+        let m = curvature_margin(
+            &[(0, 0), (1, 0), (1, 1)],
+            &[2.0, 1.0, 3.0],
+            &[0.5, 0.0],
+            0.25,
+            &[1.0, -1.0],
+            &[0.0, 2.0],
+            &[-1.0, 1.0],
+            0.5,
+            &mut work,
+        );
+        assert!((m - 3.0).abs() < 1e-14, "margin = {m}");
+        // A normal step that goes uphill in g (gᵀn < tᵀHn) adds the difference.
+        let m = curvature_margin(
+            &[(0, 0), (1, 0), (1, 1)],
+            &[2.0, 1.0, 3.0],
+            &[0.5, 0.0],
+            0.25,
+            &[1.0, -1.0],
+            &[0.0, -2.0],
+            &[-1.0, 1.0],
+            0.0,
+            &mut work,
+        );
+        // tᵀHn = 4.5, gᵀn = 2: margin = 4 + 2.5.
+        assert!((m - 6.5).abs() < 1e-14, "margin = {m}");
     }
 }

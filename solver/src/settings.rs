@@ -214,6 +214,20 @@ pub struct Settings {
     pub jacobian_regularization_value: f64,
     /// κ_c (IPOPT `jacobian_regularization_exponent`, 0.25).
     pub jacobian_regularization_exponent: f64,
+    /// Inertia-free regularization (Chiang & Zavala 2016, "An inertia-free filter line-search
+    /// algorithm for large-scale nonlinear programming"; MadNLP's `InertiaFree`, HiOp's
+    /// inertia-free mode). When true, the inertia reported by the factorization is ignored:
+    /// a step of the regularized KKT system is accepted when its tangential component `t`
+    /// (full step minus the normal step `n` that solves the system with right-hand side
+    /// `(0, −c)`) satisfies the curvature test
+    /// `tᵀ(W + Σ + δ_w I)t + max(tᵀ(W + Σ + δ_w I)n − ∇φᵀn, 0) ≥ inertia_free_tol · tᵀt`,
+    /// with `∇φ` the gradient of the barrier Lagrangian; otherwise δ_w is raised with the
+    /// factors above. A singular factorization gets δ_c first, as in IPOPT. Costs one extra
+    /// triangular solve per trial. Default false: IPOPT's inertia-based correction.
+    pub inertia_free: bool,
+    /// κ of the inertia-free curvature test (dimensionless: curvature per squared step
+    /// length). MadNLP's `inertia_free_tol` default 0: any non-negative curvature passes.
+    pub inertia_free_tol: f64,
 
     // ---------------------------------------------------------------- linear algebra
     /// Fill-reducing ordering of the KKT matrix (AMD).
@@ -297,6 +311,8 @@ impl Default for Settings {
             perturb_dec_fact: 1.0 / 3.0,
             jacobian_regularization_value: 1e-8,
             jacobian_regularization_exponent: 0.25,
+            inertia_free: false,
+            inertia_free_tol: 0.0,
             kkt_ordering: KktOrdering::Amd,
             min_refinement_steps: 1,
             max_refinement_steps: 10,
@@ -625,6 +641,12 @@ impl Settings {
             nonneg,
         )?;
         check(
+            "inertia_free_tol",
+            s.inertia_free_tol,
+            s.inertia_free_tol.is_finite() && s.inertia_free_tol >= 0.0,
+            "must be finite and >= 0",
+        )?;
+        check(
             "residual_ratio_max",
             s.residual_ratio_max,
             in01(s.residual_ratio_max),
@@ -676,5 +698,10 @@ mod tests {
             ..Settings::default()
         };
         assert_eq!(s.validate().unwrap_err().name, "hessian_approximation");
+        let s = Settings {
+            inertia_free_tol: -1e-8,
+            ..Settings::default()
+        };
+        assert_eq!(s.validate().unwrap_err().name, "inertia_free_tol");
     }
 }
