@@ -42,8 +42,11 @@ use super::{block_inertia, Inertia, LinearSolver, LinearSolverError, SymmetricPa
 pub const ZERO_PIVOT: f64 = 1e-300;
 
 /// Contribution-block updates with at least this many multiply-adds (`nc² ne`) use faer's
-/// dense product; smaller ones a plain loop.
-const DENSE_PRODUCT_MIN: usize = 32 * 32 * 16;
+/// dense product; smaller ones a plain loop. Measured on the jump and OCP problems (fronts
+/// below ~250 rows): calling faer's product per front made the *rest* of the program
+/// (function evaluations, line search) 3–10× slower, presumably a CPU state left behind by
+/// its wide-vector kernels, while the plain loop factorizes as fast; hence the high bar.
+const DENSE_PRODUCT_MIN: usize = 1 << 20;
 
 /// Bunch–Kaufman's α = (1 + √17)/8, minimizing the element growth bound.
 const BK_ALPHA: f64 = 0.640_388_203_202_208;
@@ -383,9 +386,7 @@ impl Symbolic {
             if p == usize::MAX {
                 continue;
             }
-            for c in sn_begin[p]..sn_begin[p + 1] {
-                mark[c] = s;
-            }
+            mark[sn_begin[p]..sn_begin[p + 1]].fill(s);
             for &r in &sn_rows[sn_row_ptr[p]..sn_row_ptr[p + 1]] {
                 mark[r] = s;
             }
@@ -455,9 +456,7 @@ impl Symbolic {
             for r in &sn_rows[sn_row_ptr[s]..sn_row_ptr[s + 1]] {
                 mark[*r] = s;
             }
-            for c in sn_begin[s]..sn_begin[s + 1] {
-                mark[c] = s;
-            }
+            mark[sn_begin[s]..sn_begin[s + 1]].fill(s);
             for c in sn_begin[s]..sn_begin[s + 1] {
                 for &r in &a_row[a_ptr[c]..a_ptr[c + 1]] {
                     if mark[r] != s {
@@ -498,6 +497,7 @@ enum Pivot {
 /// threshold pivoting. Pivots are moved to the leading positions (the same swaps applied to
 /// `rows`); their `L` overwrites the columns, `D` is appended to `diag`/`off`. Returns the
 /// number of eliminated pivots; the remaining fully summed columns are delayed.
+#[allow(clippy::too_many_arguments)]
 fn factor_front(
     front: &mut [f64],
     rows: &mut [usize],
@@ -557,7 +557,7 @@ fn factor_front(
             Pivot::One(j) => {
                 swap_symmetric(front, rows, nf, nfs, k, j);
                 let d = front[at(k, k)];
-                if !(d.abs() > ZERO_PIVOT) || !d.is_finite() {
+                if d.abs() <= ZERO_PIVOT || !d.is_finite() {
                     return Err(LinearSolverError::Singular);
                 }
                 eliminate_one(front, nf, nfs, k, d);
@@ -575,7 +575,7 @@ fn factor_front(
                     front[at(k + 1, k + 1)],
                 );
                 let det = a * c - b * b;
-                if !(det.abs() > ZERO_PIVOT) || !det.is_finite() || b == 0.0 {
+                if det.abs() <= ZERO_PIVOT || !det.is_finite() || b == 0.0 {
                     return Err(LinearSolverError::Singular);
                 }
                 eliminate_two(front, nf, nfs, k, a, b, c, det);
@@ -643,7 +643,7 @@ fn two_by_two_passes(
     let at = |i: usize, c: usize| i + c * nf;
     let (a, b, c) = (front[at(j, j)], front[at(r, j)], front[at(r, r)]);
     let det = a * c - b * b;
-    if b == 0.0 || !(det.abs() > ZERO_PIVOT) || !det.is_finite() {
+    if b == 0.0 || det.abs() <= ZERO_PIVOT || !det.is_finite() {
         return false;
     }
     let col_r = &front[at(0, r)..at(nf, r)];
