@@ -86,9 +86,11 @@ fn malformed_config() {
     assert!(e.contains("alpha"), "{e}");
 }
 
+/// (The force-implicit model is run since issue 6, variant `implicit`: see
+/// `tests/variant_checks.rs`.)
 #[test]
-fn implicit_and_full_models_are_refused_with_the_reason() {
-    for (model, why) in [("hybrid_implicit", "implicit"), ("rigid_full", "reduced")] {
+fn full_models_are_refused_with_the_reason() {
+    for (model, why) in [("rigid_full", "reduced")] {
         let c = RunConfig {
             model: model.into(),
             ..RunConfig::default()
