@@ -391,7 +391,7 @@ impl Jump {
         let free_lock = match (self.spine, self.mechanics.free_lock_initial) {
             (Some(s), Some([lo, hi])) => {
                 let hi = hi.min(s.lock_final);
-                if !(lo <= s.lock_initial && s.lock_initial <= hi) {
+                if !(lo..=hi).contains(&s.lock_initial) {
                     return Err(crate::config::ConfigError::invalid(
                         "variants",
                         format!(

@@ -318,8 +318,10 @@ mod tests {
 
     #[test]
     fn torque_variants_depend_on_the_model() {
-        let mut c = RunConfig::default();
-        c.variants = vec![Variant::TorqueMixed];
+        let mut c = RunConfig {
+            variants: vec![Variant::TorqueMixed],
+            ..RunConfig::default()
+        };
         assert_eq!(
             Mechanics::resolve(&c, false).unwrap().0.limits.tau_max,
             230.0
@@ -343,8 +345,10 @@ mod tests {
 
     #[test]
     fn spine_variants_set_switches_and_refuse_a_rigid_model() {
-        let mut c = RunConfig::default();
-        c.model = "hybrid".into();
+        let mut c = RunConfig {
+            model: "hybrid".into(),
+            ..RunConfig::default()
+        };
         c.variants = vec![
             Variant::StiffSpring,
             Variant::Implicit,

@@ -11,10 +11,11 @@ use spinejump::variant::Variant;
 use spinejump::{Jump, RunConfig};
 
 fn config(model: &str, variants: &[Variant]) -> RunConfig {
-    let mut c = RunConfig::default();
-    c.model = model.into();
-    c.variants = variants.to_vec();
-    c
+    RunConfig {
+        model: model.into(),
+        variants: variants.to_vec(),
+        ..RunConfig::default()
+    }
 }
 
 /// Values of the NLP's rows of `family` at `x`.
@@ -165,7 +166,7 @@ fn free_lsmin_rows_reproduce_the_inverse_kinematics_posture_at_another_length() 
     // stance rows, the first four, hold there.)
     for (fam, count) in [("initial_state", 4), ("stance_foot", 4), ("spine_lock", 21)] {
         let rows = rows_of(&jump, &x, fam);
-        assert_eq!(rows.len() >= count, true, "{fam}");
+        assert!(rows.len() >= count, "{fam}");
         for r in &rows[..count] {
             assert!(r.abs() < 1e-12, "{fam}: {r}");
         }
