@@ -199,6 +199,20 @@ pub fn model_params(
     let info = model.info();
     let mut params = info.default_params();
     for (name, value) in overrides {
+        // The model files carry the limits for reference; the run reads [limits]/[spring].
+        if let Some((_, target)) = crate::config::CONSTRAINT_PARAMS
+            .iter()
+            .find(|(n, _)| n == name)
+        {
+            return Err(crate::config::ConfigError::invalid(
+                format!("params.{name}"),
+                format!(
+                    "is a constraint constant, not a model parameter: set {} (or --param {name}=...)",
+                    target.split(':').next().unwrap_or(target)
+                ),
+            )
+            .into());
+        }
         let i = info.param(name).ok_or_else(|| {
             crate::config::ConfigError::invalid(
                 format!("params.{name}"),
@@ -1073,6 +1087,17 @@ mod tests {
             .unwrap()
             .to_string();
         assert!(e.contains("params.m_Q") && e.contains("m_B"), "{e}");
+        // A limit written as a model parameter would be silently unused: refused.
+        let mut c = RunConfig::default();
+        c.params.insert("tau_max".into(), 230.0);
+        let e = Jump::build_with_model(&c, RefModel::new(Body::Rigid))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            e.contains("params.tau_max") && e.contains("limits.tau_max"),
+            "{e}"
+        );
     }
 
     #[test]
