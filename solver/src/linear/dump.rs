@@ -83,3 +83,31 @@ impl KktDump {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_is_bit_exact_and_garbage_is_an_error() {
+        let (pattern, _) = SymmetricPattern::from_entries(3, &[(0, 0), (0, 2), (1, 1), (2, 2)]);
+        let values = vec![0.1 + 0.2, -1e-300, f64::MIN_POSITIVE, 1e300];
+        let dump = KktDump {
+            n: 2,
+            m: 1,
+            pattern,
+            values,
+        };
+        let dir = std::env::temp_dir().join(format!("kkt-dump-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("kkt.txt");
+        dump.write(&path).unwrap();
+        assert_eq!(KktDump::read(&path).unwrap(), dump);
+        std::fs::write(&path, "kkt 2 1 3 4\n0 1").unwrap();
+        assert_eq!(
+            KktDump::read(&path).unwrap_err().kind(),
+            std::io::ErrorKind::InvalidData
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

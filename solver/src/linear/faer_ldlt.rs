@@ -329,14 +329,6 @@ impl LinearSolver for FaerLdlt {
 mod tests {
     use super::*;
 
-    #[test]
-    fn pattern_merges_duplicates_and_mirrors() {
-        let (p, pos) = SymmetricPattern::from_entries(3, &[(1, 0), (0, 1), (2, 2), (2, 0)]);
-        assert_eq!(p.col_ptr, vec![0, 1, 3, 5]);
-        assert_eq!(p.row_idx, vec![0, 0, 1, 0, 2]);
-        assert_eq!(pos, vec![1, 1, 4, 3]);
-    }
-
     /// `[[0, 1], [1, 0]]` has no LDLᵀ without pivoting; the pivoted fallback factorizes it
     /// with one 2×2 block and reports one positive and one negative eigenvalue.
     #[test]

@@ -197,3 +197,16 @@ pub(crate) fn block_inertia(d: &[f64], subdiag: &[f64]) -> Option<Inertia> {
     }
     Some(inertia)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pattern_merges_duplicates_and_mirrors() {
+        let (p, pos) = SymmetricPattern::from_entries(3, &[(1, 0), (0, 1), (2, 2), (2, 0)]);
+        assert_eq!(p.col_ptr, vec![0, 1, 3, 5]);
+        assert_eq!(p.row_idx, vec![0, 0, 1, 0, 2]);
+        assert_eq!(pos, vec![1, 1, 4, 3]);
+    }
+}

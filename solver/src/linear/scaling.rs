@@ -120,3 +120,34 @@ impl<S: LinearSolver> LinearSolver for Scaled<S> {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A matrix whose entries span 1e-6..1e9 is equilibrated to row norms within 10 % of 1,
+    /// and its zero row keeps `d = 1`.
+    #[test]
+    fn equilibrates_rows_and_leaves_zero_rows_alone() {
+        let entries = [(0, 0), (0, 1), (1, 1), (1, 2), (2, 2), (3, 3)];
+        let (p, pos) = SymmetricPattern::from_entries(4, &entries);
+        let mut values = vec![0.0; p.nnz()];
+        for (&p, v) in pos.iter().zip([1e9, 3e4, 1e-6, 2.0, 5e-3, 0.0]) {
+            values[p] = v;
+        }
+        let d = ruiz_scaling(&p, &values, 30);
+        assert_eq!(d[3], 1.0);
+        let mut row_max = [0.0f64; 4];
+        for j in 0..4 {
+            for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                let i = p.row_idx[k];
+                let a = (d[i] * values[k] * d[j]).abs();
+                row_max[i] = row_max[i].max(a);
+                row_max[j] = row_max[j].max(a);
+            }
+        }
+        for r in &row_max[..3] {
+            assert!((r - 1.0).abs() <= 0.1, "{row_max:?}");
+        }
+    }
+}
