@@ -4,8 +4,8 @@
 //! In a KKT matrix the constraint rows have (nearly) zero diagonals. Plain AMD orders many of
 //! them as leaves of the elimination tree, where they cannot be pivots (nothing to pair
 //! with in the front) and are delayed upwards. Here every row whose diagonal is *weak*
-//! (`|a_ii| ≤ u max_{j≠i} |a_ij|`) is matched greedily with the unmatched neighbour of
-//! largest `|a_ij|`; each pair becomes one vertex of a compressed graph, AMD orders that
+//! (`|a_ii| ≤ u max_{j≠i} |a_ij|`) is matched greedily, rows with fewer neighbours first,
+//! with the unmatched neighbour of largest `|a_ij|`; each pair becomes one vertex of a compressed graph, AMD orders that
 //! graph, and each pair is expanded to two consecutive positions (partner first), so the two
 //! are eliminated in the same front as a 2×2 pivot or as two 1×1 pivots.
 
@@ -50,7 +50,10 @@ pub(crate) fn paired_amd_order(
     }
     let weak = |i: usize| off_max[i] > 0.0 && diag[i] <= u * off_max[i];
     let mut mate = vec![usize::MAX; n];
-    for i in (0..n).filter(|&i| weak(i)) {
+    // Rows with fewer neighbours first: they have fewer partners to choose from.
+    let mut order: Vec<usize> = (0..n).filter(|&i| weak(i)).collect();
+    order.sort_by_key(|&i| adj[i].len());
+    for i in order {
         if mate[i] != usize::MAX {
             continue;
         }
