@@ -329,3 +329,74 @@ fn kkt_with_empty_rows_and_flat_directions_next_to_huge_entries() {
         }
     }
 }
+
+/// Random sparse KKT-shaped matrices `[[H, Jᵀ], [J, 0]]` with an indefinite `H` that has many
+/// zero diagonal entries, so that fronts delay pivots in every ordering: the inertia must
+/// equal the count of signs of the dense eigenvalues (faer's dense self-adjoint eigen
+/// solver), and solves must be accurate. Matrices whose smallest |λ| is not resolved by the
+/// dense eigenvalues (below 1e-8 max|a_ij|) are skipped (counted, and required to be rare).
+#[test]
+fn random_sparse_kkt_matrices_match_dense_eigenvalues() {
+    let mut rng = StdRng::seed_from_u64(29);
+    let mut checked = 0;
+    for trial in 0..120 {
+        let n = rng.random_range(4..40);
+        let m = rng.random_range(1..=n / 2 + 1);
+        let mut triplets = Vec::new();
+        for i in 0..n {
+            // A third of the diagonal is exactly zero, the rest of either sign.
+            let d = match rng.random_range(0..3) {
+                0 => 0.0,
+                1 => rng.random_range(0.1..10.0),
+                _ => -rng.random_range(0.1..10.0),
+            };
+            triplets.push((i, i, d));
+            for _ in 0..2 {
+                let j = rng.random_range(0..n);
+                if j != i {
+                    triplets.push((i, j, rng.random_range(-3.0..3.0)));
+                }
+            }
+        }
+        for r in 0..m {
+            triplets.push((n + r, n + r, 0.0));
+            for _ in 0..rng.random_range(1..4) {
+                let c = rng.random_range(0..n);
+                triplets.push((c, n + r, 10f64.powf(rng.random_range(-2.0..2.0))));
+            }
+        }
+        let dim = n + m;
+        let (pattern, values) = assemble(dim, &triplets);
+        let mut dense = faer::Mat::<f64>::zeros(dim, dim);
+        for j in 0..dim {
+            for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
+                let i = pattern.row_idx[k];
+                dense[(i, j)] = values[k];
+                dense[(j, i)] = values[k];
+            }
+        }
+        let eig = dense.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
+        let amax = values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        if eig.iter().any(|l| l.abs() < 1e-8 * amax) {
+            continue;
+        }
+        checked += 1;
+        let expected = inertia_of(&eig);
+        for ordering in [KktOrdering::Amd, KktOrdering::Natural] {
+            for (name, mut solver) in multifrontal_solvers(ordering) {
+                solver.analyze(&pattern).unwrap();
+                assert_eq!(
+                    solver.factorize(&values).unwrap(),
+                    expected,
+                    "trial {trial} n {n} m {m} {name} {ordering:?}"
+                );
+                let res = solve_residual(solver.as_mut(), &pattern, &values);
+                assert!(
+                    res < 1e-10,
+                    "trial {trial} {name} {ordering:?}: residual {res:e}"
+                );
+            }
+        }
+    }
+    assert!(checked >= 60, "only {checked} of 120 matrices were resolved");
+}
