@@ -261,7 +261,8 @@ fn singular_and_malformed_input_is_reported() {
 /// eigenvalue +δ_w), hidden by an orthogonal mixing of three variables. Since `W + δ_w I` is
 /// positive definite and δ_c > 0 the inertia is exactly `(n, m, 0)`. The flat directions mix
 /// only with entries of order 1, so a backward-stable factorization (errors of order
-/// ε · 10 ≪ 1e-9 there) can read it: a pivoting factorization must.
+/// ε · 10 ≪ 1e-9 there) can read it: a pivoting factorization must. (faer's LDLᵀ with its
+/// intranode fallback does not: trial 0 in the natural order reads (122, 67) for (120, 69).)
 #[test]
 fn kkt_with_empty_rows_and_flat_directions_next_to_huge_entries() {
     let mut rng = StdRng::seed_from_u64(23);
