@@ -1,24 +1,40 @@
 //! `spinejump bench`: wall time of the sample setup from the static guess, with the solver's
-//! split between function evaluation, factorization and the rest.
+//! split between function evaluation, factorization and the rest; with `--vs-ipopt` (cargo
+//! feature `ipopt`) the identical NLP from the identical start solved by IPOPT beside it.
 
 use crate::config::RunConfig;
 use crate::error::JumpError;
 use crate::transcription::Jump;
-use solver::Solver;
+use solver::{Settings, Solution, Solver};
 use std::fmt::Write as _;
 use std::time::Instant;
 
-/// Measurements of one model (medians over the repetitions, seconds).
+/// One solver's measurements on one model (medians over the repetitions, seconds).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Timing {
+    pub status: String,
+    pub iterations: usize,
+    pub wall: f64,
+    /// Time in the NLP's callbacks.
+    pub evaluation: f64,
+    /// Time in the KKT factorization and solves (`NaN` where the solver does not report it,
+    /// as IPOPT's adapter).
+    pub factorization: f64,
+    /// Objective at the returned point (`-v_cx v_cz`, m^2/s^2).
+    pub objective: f64,
+    /// Jump distance at the returned point (m).
+    pub distance: f64,
+}
+
+/// Measurements of one model.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BenchRow {
     pub model: String,
-    pub status: String,
-    pub iterations: usize,
+    /// Building the NLP and the static guess (s).
     pub setup: f64,
-    pub wall: f64,
-    pub evaluation: f64,
-    pub factorization: f64,
-    pub distance: f64,
+    pub ours: Timing,
+    /// IPOPT on the same NLP and start (only with `--vs-ipopt`).
+    pub ipopt: Option<Timing>,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -26,46 +42,90 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Time the rigid and hybrid sample setups (`repeat` solves each).
-pub fn measure(base: &RunConfig, repeat: usize) -> Result<Vec<BenchRow>, JumpError> {
+/// Solve `repeat` times with `solve` and keep the medians of the timers.
+fn time(jump: &Jump, repeat: usize, solve: impl Fn() -> Solution) -> Timing {
+    let (mut wall, mut eval, mut fact) = (Vec::new(), Vec::new(), Vec::new());
+    let mut last = None;
+    for _ in 0..repeat.max(1) {
+        let s = solve();
+        wall.push(s.stats.wall_time.as_secs_f64());
+        eval.push(s.stats.function_evaluation_time.as_secs_f64());
+        fact.push(s.stats.factorization_time.as_secs_f64());
+        last = Some(s);
+    }
+    let s = last.expect("at least one repetition");
+    Timing {
+        status: format!("{:?}", s.status),
+        iterations: s.stats.iterations,
+        wall: median(wall),
+        evaluation: median(eval),
+        factorization: median(fact),
+        objective: s.objective,
+        distance: jump.distance(&s.x),
+    }
+}
+
+/// IPOPT on the jump NLP from `x0` with the run's settings.
+#[cfg(feature = "ipopt")]
+fn ipopt_solve(jump: &Jump, x0: &[f64], settings: &Settings) -> Solution {
+    solver::ipopt::solve_with_ipopt(&crate::solve::StartedAt { nlp: &jump.nlp, x0 }, settings)
+}
+
+#[cfg(not(feature = "ipopt"))]
+fn ipopt_solve(_: &Jump, _: &[f64], _: &Settings) -> Solution {
+    unreachable!("measure refuses --vs-ipopt without the ipopt feature")
+}
+
+/// Whether this build can compare against IPOPT (cargo feature `ipopt`).
+pub const WITH_IPOPT: bool = cfg!(feature = "ipopt");
+
+/// Time the rigid and hybrid sample setups of `base` (`repeat` solves each, medians), and
+/// IPOPT on the same NLP from the same static guess if `vs_ipopt`.
+pub fn measure(
+    base: &RunConfig,
+    repeat: usize,
+    vs_ipopt: bool,
+) -> Result<Vec<BenchRow>, JumpError> {
+    if vs_ipopt && !WITH_IPOPT {
+        return Err(JumpError::Solver(
+            "--vs-ipopt: this binary was built without IPOPT; rebuild with \
+             `IPOPT_NO_PKG_CONFIG=1 cargo build --release --features ipopt` \
+             (needs coinor-libipopt-dev)"
+                .into(),
+        ));
+    }
     let mut rows = Vec::new();
     for model in ["rigid", "hybrid"] {
         let mut c = base.clone();
         c.model = model.into();
         c.guess.starts = 1;
+        c.guess.warm_start = None;
         let t0 = Instant::now();
         let jump = Jump::build(&c)?;
         let x0 = crate::guess::static_guess(&jump);
         let setup = t0.elapsed().as_secs_f64();
-        let solver = Solver::new(crate::solve::settings(&c.solver))
-            .map_err(|e| JumpError::Solver(e.to_string()))?;
-        let (mut wall, mut eval, mut fact) = (Vec::new(), Vec::new(), Vec::new());
-        let mut last = None;
-        for _ in 0..repeat {
-            let s = jump.solve_from(&solver, &x0, None);
-            wall.push(s.stats.wall_time.as_secs_f64());
-            eval.push(s.stats.function_evaluation_time.as_secs_f64());
-            fact.push(s.stats.factorization_time.as_secs_f64());
-            last = Some(s);
-        }
-        let s = last.expect("repeat >= 1");
+        let settings = crate::solve::settings(&c.solver);
+        let solver = Solver::new(settings.clone()).map_err(|e| JumpError::Solver(e.to_string()))?;
+        let ours = time(&jump, repeat, || jump.solve_from(&solver, &x0, None));
+        let ipopt = vs_ipopt.then(|| time(&jump, repeat, || ipopt_solve(&jump, &x0, &settings)));
         rows.push(BenchRow {
             model: model.into(),
-            status: format!("{:?}", s.status),
-            iterations: s.stats.iterations,
             setup,
-            wall: median(wall),
-            evaluation: median(eval),
-            factorization: median(fact),
-            distance: jump.distance(&s.x),
+            ours,
+            ipopt,
         });
     }
     Ok(rows)
 }
 
 /// Run the benchmark and format its table.
-pub fn run(base: &RunConfig, repeat: usize) -> Result<String, JumpError> {
-    let rows = measure(base, repeat)?;
+pub fn run(base: &RunConfig, repeat: usize, vs_ipopt: bool) -> Result<String, JumpError> {
+    let rows = measure(base, repeat, vs_ipopt)?;
+    Ok(format_rows(&rows, repeat))
+}
+
+/// The benchmark table (and the IPOPT comparison, if measured).
+pub fn format_rows(rows: &[BenchRow], repeat: usize) -> String {
     let mut o = String::new();
     let _ = writeln!(
         o,
@@ -81,20 +141,181 @@ pub fn run(base: &RunConfig, repeat: usize) -> Result<String, JumpError> {
         "{:<8} {:<24} {:>5} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8}",
         "model", "status", "iter", "setup s", "wall s", "eval s", "fact s", "rest s", "D m"
     );
-    for r in &rows {
+    for r in rows {
+        let s = &r.ours;
         let _ = writeln!(
             o,
             "{:<8} {:<24} {:>5} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>8.4}",
             r.model,
-            r.status,
-            r.iterations,
+            s.status,
+            s.iterations,
             r.setup,
-            r.wall,
-            r.evaluation,
-            r.factorization,
-            r.wall - r.evaluation - r.factorization,
-            r.distance
+            s.wall,
+            s.evaluation,
+            s.factorization,
+            s.wall - s.evaluation - s.factorization,
+            s.distance
         );
     }
-    Ok(o)
+    if rows.iter().any(|r| r.ipopt.is_some()) {
+        let _ = writeln!(
+            o,
+            "\nsame NLP, same start: ours against IPOPT (ratio = ours / IPOPT)"
+        );
+        let _ = writeln!(
+            o,
+            "{:<8} {:<7} {:<24} {:>5} {:>9} {:>9} {:>14} {:>8}",
+            "model", "solver", "status", "iter", "wall s", "eval s", "objective", "D m"
+        );
+        for r in rows {
+            let Some(ip) = &r.ipopt else { continue };
+            for (name, s) in [("ours", &r.ours), ("IPOPT", ip)] {
+                let _ = writeln!(
+                    o,
+                    "{:<8} {:<7} {:<24} {:>5} {:>9.4} {:>9.4} {:>14.8} {:>8.4}",
+                    r.model,
+                    name,
+                    s.status,
+                    s.iterations,
+                    s.wall,
+                    s.evaluation,
+                    s.objective,
+                    s.distance
+                );
+            }
+            let _ = writeln!(
+                o,
+                "{:<8} {:<7} wall-time ratio {:.3}, iteration ratio {:.3}, objective difference {:.3e}",
+                r.model,
+                "ratio",
+                r.ours.wall / ip.wall,
+                r.ours.iterations as f64 / ip.iterations.max(1) as f64,
+                r.ours.objective - ip.objective
+            );
+        }
+    }
+    o
+}
+
+/// One warm-start recipe on a sweep point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WarmRow {
+    /// What started the solve: `cold (static guess)` or the warm-start recipe.
+    pub recipe: String,
+    pub timing: Timing,
+}
+
+/// A warm-started sweep point: where its time goes, and what the warm-start recipe buys.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepPointBench {
+    /// The neighbour solved first (`k_s` N/m, `l_rest` m) and its solve from the static guess.
+    pub source: [f64; 2],
+    pub source_timing: Timing,
+    /// The point measured: one grid step (20 x 21 grid over 50..240 N/m, 0.6..1.0 m) away.
+    pub target: [f64; 2],
+    pub rows: Vec<WarmRow>,
+}
+
+/// The hybrid model of `base` with the spring fixed at `(k_s, l_rest)`.
+fn fixed_spring(base: &RunConfig, k_s: f64, l_rest: f64) -> Result<Jump, JumpError> {
+    let mut c = base.clone();
+    c.model = "hybrid".into();
+    c.guess.starts = 1;
+    c.guess.warm_start = None;
+    c.spring.mode = crate::config::SpringMode::Fixed;
+    c.spring.k_s = k_s;
+    c.spring.l_rest = l_rest;
+    Jump::build(&c)
+}
+
+/// Measure a sweep point of issue 5's 20 x 21 grid: the hybrid with the spring fixed at
+/// (150 N/m, 0.80 m) solved from the static guess, then its grid neighbour (160 N/m, 0.80 m)
+/// solved cold and warm-started from it with the sweep's recipe
+/// ([`crate::solve::warm_settings`]: multipliers taken, bound push 1e-9, `mu_init` 1e-6) and
+/// with other `mu_init` values, `repeat` times each (medians).
+pub fn measure_sweep_point(base: &RunConfig, repeat: usize) -> Result<SweepPointBench, JumpError> {
+    let (source, target) = ([150.0, 0.8], [160.0, 0.8]);
+    let from = fixed_spring(base, source[0], source[1])?;
+    let to = fixed_spring(base, target[0], target[1])?;
+    let solver_error = |e: solver::SettingsError| JumpError::Solver(e.to_string());
+    let cold = Solver::new(crate::solve::settings(&base.solver)).map_err(solver_error)?;
+    let x_from = crate::guess::static_guess(&from);
+    let first = from.solve_from(&cold, &x_from, None);
+    let source_timing = time(&from, 1, || first.clone());
+    let warm = first.warm_start();
+    let mut rows = Vec::new();
+    let x_to = crate::guess::static_guess(&to);
+    rows.push(WarmRow {
+        recipe: "cold (static guess)".into(),
+        timing: time(&to, repeat, || to.solve_from(&cold, &x_to, None)),
+    });
+    let recipe = crate::solve::warm_settings(&base.solver);
+    for mu_init in [recipe.mu_init, 1e-4, 1e-8] {
+        let settings = Settings {
+            mu_init,
+            ..recipe.clone()
+        };
+        let solver = Solver::new(settings).map_err(solver_error)?;
+        rows.push(WarmRow {
+            recipe: format!(
+                "warm, mu_init {mu_init:.0e}{}",
+                if mu_init == recipe.mu_init {
+                    " (sweep)"
+                } else {
+                    ""
+                }
+            ),
+            timing: time(&to, repeat, || to.solve_from(&solver, &warm.x, Some(&warm))),
+        });
+    }
+    // Only the primal point, multipliers as in a cold start (IPOPT's default warm start).
+    rows.push(WarmRow {
+        recipe: "primal x only, cold settings".into(),
+        timing: time(&to, repeat, || to.solve_from(&cold, &warm.x, None)),
+    });
+    Ok(SweepPointBench {
+        source,
+        source_timing,
+        target,
+        rows,
+    })
+}
+
+/// The sweep-point table.
+pub fn format_sweep_point(b: &SweepPointBench, repeat: usize) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "sweep point (hybrid, fixed spring) {:.0} N/m, {:.2} m warm-started from {:.0} N/m, {:.2} m \
+         (source from the static guess: {}, {} it., {:.3} s); median of {repeat}",
+        b.target[0],
+        b.target[1],
+        b.source[0],
+        b.source[1],
+        b.source_timing.status,
+        b.source_timing.iterations,
+        b.source_timing.wall
+    );
+    let _ = writeln!(
+        o,
+        "{:<32} {:<24} {:>5} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8}",
+        "start", "status", "iter", "wall s", "eval s", "fact s", "rest s", "ms/iter", "D m"
+    );
+    for r in &b.rows {
+        let s = &r.timing;
+        let _ = writeln!(
+            o,
+            "{:<32} {:<24} {:>5} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.3} {:>8.4}",
+            r.recipe,
+            s.status,
+            s.iterations,
+            s.wall,
+            s.evaluation,
+            s.factorization,
+            s.wall - s.evaluation - s.factorization,
+            1e3 * s.wall / s.iterations.max(1) as f64,
+            s.distance
+        );
+    }
+    o
 }

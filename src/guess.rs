@@ -23,31 +23,46 @@ fn spine_value(jump: &Jump, k: usize) -> Option<(usize, f64)> {
     Some((s.coordinate, v))
 }
 
-/// Contact forces (and spine force) that best balance gravity at a resting pose, by least
-/// squares on the generated dynamics residual with `F_x = 0`; `F_z` kept `>= F_min`.
-fn balancing_forces(
+/// Contact forces (and spine force) that best produce the accelerations `qdd` at `(q, qd)`,
+/// by least squares on the generated dynamics residual; `F_z` kept `>= 2 F_min`. Without
+/// `tangential` the horizontal forces are zero (a resting pose balanced against gravity);
+/// with it they are fitted too and then clipped into 90 % of the friction cone.
+#[allow(clippy::too_many_arguments)]
+fn fitted_forces(
     jump: &Jump,
     q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
     q_legs: &[f64; 4],
     fore: bool,
     spring: &[f64],
+    tangential: bool,
 ) -> ([f64; 4], f64) {
     let n = q.len();
-    let zero = vec![0.0; n];
     let residual =
-        |f: &[f64; 4], fs: f64| jump.dynamics_residual(q, &zero, &zero, q_legs, f, fs, spring);
+        |f: &[f64; 4], fs: f64| jump.dynamics_residual(q, qd, qdd, q_legs, f, fs, spring);
     let r0 = residual(&[0.0; 4], 0.0);
-    // Unknowns: F_fz (fore stance only), F_hz, F_s (with a spine).
+    // Unknowns: F_fz (and F_fx) in fore stance, F_hz (and F_hx), F_s (with a spine).
     let mut cols: Vec<(usize, Vec<f64>)> = Vec::new();
     let unit = |i: usize| {
         let mut f = [0.0; 4];
         f[i] = 1.0;
         f
     };
+    let mut slots = Vec::new();
     if fore {
-        cols.push((1, residual(&unit(1), 0.0)));
+        slots.push(1);
+        if tangential {
+            slots.push(0);
+        }
     }
-    cols.push((3, residual(&unit(3), 0.0)));
+    slots.push(3);
+    if tangential {
+        slots.push(2);
+    }
+    for i in slots {
+        cols.push((i, residual(&unit(i), 0.0)));
+    }
     if jump.spine.is_some() {
         cols.push((4, residual(&[0.0; 4], 1.0)));
     }
@@ -64,8 +79,18 @@ fn balancing_forces(
         if *slot == 4 {
             fs = u[j];
         } else {
-            f[*slot] = u[j].max(f_min * 2.0);
+            f[*slot] = u[j];
         }
+    }
+    let cone = 0.9 * jump.config.limits.mu;
+    for foot in 0..2 {
+        f[2 * foot + 1] = f[2 * foot + 1].max(f_min * 2.0);
+        let lim = cone * f[2 * foot + 1];
+        f[2 * foot] = f[2 * foot].clamp(-lim, lim);
+    }
+    if !fore {
+        f[0] = 0.0;
+        f[1] = 0.0;
     }
     (f, fs)
 }
@@ -96,42 +121,168 @@ pub fn static_guess(jump: &Jump) -> Vec<f64> {
         q_legs,
         spring,
         1.0,
-        &mut None::<&mut rand::rngs::StdRng>,
+        false,
     )
 }
 
-/// A random forward-moving guess: the torso moves forward and up along a cubic profile
-/// (random displacement, final pitch), the stance legs follow by inverse kinematics, the
-/// forces balance gravity with random scaling, the spring is random within its bounds.
+/// The shape of a forward-moving guess: a counter-movement (the torso shifts and pitches to a
+/// crouch, at rest), then a push along a straight line that ends at takeoff with a ballistic
+/// velocity. Distances in m, angles in rad, times in s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PushShape {
+    /// Torso CoM shift of the crouch from the initial posture (x, z).
+    pub crouch: [f64; 2],
+    /// Pitch at the crouch (nose-down positive).
+    pub crouch_pitch: f64,
+    /// Duration of the push, which ends at takeoff `T2`.
+    pub push_time: f64,
+    /// Takeoff: flight distance aimed at (m) and the velocity's angle above `+x`.
+    pub distance: f64,
+    pub launch_angle: f64,
+    /// Pitch at takeoff (nose-up, `<= 0`); the pitch rate follows from symmetric flight.
+    pub takeoff_pitch: f64,
+    /// Scale of the forces that reproduce the motion (the optimizer starts off the dynamics).
+    pub force_scale: f64,
+}
+
+impl PushShape {
+    /// A random shape over the ranges a standing jump of this size explores: crouch shifts
+    /// up to 0.4 m back and 0.1 m down, crouch pitches of -0.4 to 0.4 rad, push phases of 0.2
+    /// to 0.5 s, takeoff angles of 30 to 60 degrees, aimed distances of 3 to 5.5 m, takeoff
+    /// pitches of 0 to -0.6 rad. (On the rigid sample setup, none of 7 pushes shorter than
+    /// 0.2 s in a sample of 40 random shapes left the static guess's 4.4942 m basin; about a
+    /// quarter of the shapes over these ranges end at 4.7079 m.)
+    pub fn random<R: Rng>(rng: &mut R) -> PushShape {
+        PushShape {
+            crouch: [rng.random_range(-0.4..0.1), rng.random_range(-0.1..0.15)],
+            crouch_pitch: rng.random_range(-0.4..0.4),
+            push_time: rng.random_range(0.2..0.5),
+            distance: rng.random_range(3.0..5.5),
+            launch_angle: rng.random_range(30f64.to_radians()..60f64.to_radians()),
+            takeoff_pitch: rng.random_range(-0.6..0.0),
+            force_scale: rng.random_range(0.8..1.2),
+        }
+    }
+}
+
+/// The forward-moving guess of multi-start seed `seed`: [`random_guess`] from a generator
+/// seeded with `seed` (rand's `StdRng`), so the same seed gives the same guess.
+pub fn seeded_guess(jump: &Jump, seed: u64) -> Vec<f64> {
+    use rand::SeedableRng;
+    random_guess(jump, &mut rand::rngs::StdRng::seed_from_u64(seed))
+}
+
+/// A random forward-moving guess with a [`PushShape::random`] shape.
 pub fn random_guess<R: Rng>(jump: &Jump, rng: &mut R) -> Vec<f64> {
+    let shape = PushShape::random(rng);
+    push_guess(jump, &shape, rng)
+}
+
+/// Smoothstep `3 s^2 - 2 s^3` on `[0, 1]` and its derivative.
+fn smoothstep(s: f64) -> (f64, f64) {
+    let s = s.clamp(0.0, 1.0);
+    (s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s))
+}
+
+/// The guess of `shape`: the torso (`x`, `z`, pitch; the other coordinates at their spine
+/// values) follows the crouch at rest, then a cubic Hermite push from the crouch to takeoff,
+/// reaching the ballistic velocity of `shape.distance` at `shape.launch_angle` and the pitch
+/// rate of symmetric flight. The push displacement is what a constant acceleration to that
+/// velocity covers in `push_time`. Stance legs follow by inverse kinematics (kept where out of
+/// reach); forces are least-squares fits to the motion's accelerations, inside the friction
+/// cones.
+pub fn push_guess<R: Rng>(jump: &Jump, shape: &PushShape, rng: &mut R) -> Vec<f64> {
     let sch = &jump.schedule;
     let p = &jump.posture;
     let n = p.q_body.len();
     let th = jump.geometry.theta;
-    let dx = rng.random_range(0.05..0.35);
-    let dz = rng.random_range(0.0..0.25);
-    let dth = rng.random_range(-0.5..0.0) - p.q_body[th].max(0.0) * rng.random_range(0.0..1.0);
     let horizon = sch.n_intervals as f64 * sch.time_step;
+    let g = jump.gravity;
+    let push_time = shape.push_time.clamp(2.0 * sch.time_step, horizon);
+    let t_crouch = horizon - push_time;
+    let speed = (shape.distance * g / (2.0 * shape.launch_angle).sin().max(0.1)).sqrt();
+    let v_t = [
+        speed * shape.launch_angle.cos(),
+        speed * shape.launch_angle.sin(),
+    ];
+    let w_t = -g * shape.takeoff_pitch / v_t[1].max(0.1);
+    let start = [p.q_body[0], p.q_body[1], p.q_body[th]];
+    let crouch = [
+        start[0] + shape.crouch[0],
+        start[1] + shape.crouch[1],
+        shape.crouch_pitch,
+    ];
+    let end = [
+        crouch[0] + 0.5 * v_t[0] * push_time,
+        crouch[1] + 0.5 * v_t[1] * push_time,
+        shape.takeoff_pitch,
+    ];
+    let end_rate = [v_t[0], v_t[1], w_t];
     let mut q_body = Vec::new();
     let mut qd_body = Vec::new();
     for k in 0..sch.n_nodes() {
-        let s = k as f64 / sch.n_intervals as f64;
-        let (pos, vel) = (s * s * s, 3.0 * s * s / horizon);
+        let t = k as f64 * sch.time_step;
         let mut q = p.q_body.clone();
         let mut qd = vec![0.0; n];
-        q[0] += dx * pos;
-        q[1] += dz * pos;
-        q[th] += dth * pos;
-        qd[0] = dx * vel;
-        qd[1] = dz * vel;
-        qd[th] = dth * vel;
+        for (c, i) in [0, 1, th].into_iter().enumerate() {
+            let (pos, vel) = if t <= t_crouch {
+                let (h, dh) = smoothstep(t / t_crouch.max(1e-9));
+                (
+                    start[c] + h * (crouch[c] - start[c]),
+                    dh / t_crouch.max(1e-9) * (crouch[c] - start[c]),
+                )
+            } else {
+                // Hermite from (crouch, rate 0) to (end, end_rate) over push_time.
+                let s = (t - t_crouch) / push_time;
+                let (h01, dh01) = (s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s));
+                let (h11, dh11) = (s * s * (s - 1.0), 3.0 * s * s - 2.0 * s);
+                let d = end[c] - crouch[c];
+                (
+                    crouch[c] + h01 * d + h11 * push_time * end_rate[c],
+                    (dh01 * d + dh11 * push_time * end_rate[c]) / push_time,
+                )
+            };
+            q[i] = pos;
+            qd[i] = vel;
+        }
         if let Some((c, v)) = spine_value(jump, k) {
             q[c] = v;
         }
         q_body.push(q);
         qd_body.push(qd);
     }
-    // Legs by inverse kinematics to the fixed feet; keep the previous angles when out of reach.
+    let q_legs = follow_feet(jump, &q_body);
+    let spring = jump.spine.map(|_| {
+        let s = &jump.config.spring;
+        let lo = s
+            .l_rest_min
+            .unwrap_or(jump.spine.map_or(0.0, |sp| sp.lock_final));
+        match s.mode {
+            crate::config::SpringMode::Fixed => [s.k_s, s.l_rest],
+            crate::config::SpringMode::Free => {
+                let k = rng.random_range(s.k_s_bounds[0]..=s.k_s_bounds[1]);
+                let l = rng.random_range(lo..=s.l_rest_max.max(lo));
+                [k, l]
+            }
+        }
+    });
+    finish(
+        jump,
+        q_body,
+        qd_body,
+        q_legs,
+        spring,
+        shape.force_scale,
+        true,
+    )
+}
+
+/// Leg angles that keep the stance feet on their initial points (inverse kinematics with the
+/// arrangement's knee signs); where a foot is out of reach or the angles leave their ranges
+/// the previous node's angles are kept; a swing leg keeps its liftoff angles.
+fn follow_feet(jump: &Jump, q_body: &[Vec<f64>]) -> Vec<[f64; 4]> {
+    let sch = &jump.schedule;
+    let p = &jump.posture;
     let signs = crate::posture::knee_signs(jump.config.pose.hind_knee);
     let bounds = jump.joint_bounds();
     let mut q_legs = vec![p.q_legs; sch.n_nodes()];
@@ -154,51 +305,57 @@ pub fn random_guess<R: Rng>(jump: &Jump, rng: &mut R) -> Vec<f64> {
             }
         }
     }
-    let spring = jump.spine.map(|_| {
-        let s = &jump.config.spring;
-        let lo = s
-            .l_rest_min
-            .unwrap_or(jump.spine.map_or(0.0, |sp| sp.lock_final));
-        match s.mode {
-            crate::config::SpringMode::Fixed => [s.k_s, s.l_rest],
-            crate::config::SpringMode::Free => {
-                let k = rng.random_range(s.k_s_bounds[0]..=s.k_s_bounds[1]);
-                let l = rng.random_range(lo..=s.l_rest_max.max(lo));
-                [k, l]
-            }
-        }
-    });
-    let scale = rng.random_range(0.8..1.3);
-    finish(jump, q_body, qd_body, q_legs, spring, scale, &mut Some(rng))
+    q_legs
 }
 
-fn finish<R: Rng>(
+/// Forces (fitted to the motion if `moving`, else balancing gravity at rest, times `scale`),
+/// spring forces, accelerations from the dynamics, takeoff velocity: the decision vector.
+fn finish(
     jump: &Jump,
     q_body: Vec<Vec<f64>>,
     qd_body: Vec<Vec<f64>>,
     q_legs: Vec<[f64; 4]>,
     spring: Option<[f64; 2]>,
     scale: f64,
-    rng: &mut Option<&mut R>,
+    moving: bool,
 ) -> Vec<f64> {
     let sch = &jump.schedule;
     let n = q_body[0].len();
     let spring_vec: Vec<f64> = spring.map(|s| s.to_vec()).unwrap_or_default();
     let mut forces = Vec::new();
     let mut spring_force = Vec::new();
+    let zero = vec![0.0; n];
     for k in 0..sch.n_intervals {
         let fore = sch.fore_stance_interval(k);
-        let (mut f, mut fs) = balancing_forces(jump, &q_body[k], &q_legs[k], fore, &spring_vec);
-        f[1] *= scale;
-        f[3] *= scale;
-        if let Some(r) = rng.as_deref_mut() {
-            let mu = jump.config.limits.mu;
-            f[0] = if fore {
-                r.random_range(0.0..0.3) * mu * f[1]
-            } else {
-                0.0
-            };
-            f[2] = r.random_range(0.0..0.3) * mu * f[3];
+        let (mut f, mut fs) = if moving {
+            // A moving guess: forces fitted to the interval's mean acceleration.
+            let qdd: Vec<f64> = (0..n)
+                .map(|i| (qd_body[k + 1][i] - qd_body[k][i]) / sch.time_step)
+                .collect();
+            fitted_forces(
+                jump,
+                &q_body[k],
+                &qd_body[k],
+                &qdd,
+                &q_legs[k],
+                fore,
+                &spring_vec,
+                true,
+            )
+        } else {
+            fitted_forces(
+                jump,
+                &q_body[k],
+                &zero,
+                &zero,
+                &q_legs[k],
+                fore,
+                &spring_vec,
+                false,
+            )
+        };
+        for v in f.iter_mut() {
+            *v *= scale;
         }
         if let (Some(s), Some(sp)) = (jump.spine, spring) {
             if sch.spring_interval(k) {
@@ -231,3 +388,4 @@ fn finish<R: Rng>(
     t.vz = c[3].max(v_min);
     jump.encode(&t)
 }
+

@@ -175,6 +175,13 @@ struct BenchArgs {
     /// Repetitions per model (the median is reported).
     #[arg(long, default_value_t = 5)]
     repeat: usize,
+    /// Also solve the identical NLP from the identical start with IPOPT and print both
+    /// (needs a build with the cargo feature `ipopt`).
+    #[arg(long)]
+    vs_ipopt: bool,
+    /// Also measure a warm-started sweep point (cold against warm-start recipes).
+    #[arg(long)]
+    sweep_point: bool,
 }
 
 /// The configuration: the file (or the defaults), then the flags.
@@ -266,8 +273,12 @@ fn paper(args: PaperArgs) -> Result<(), Box<dyn std::error::Error>> {
 
 fn bench(args: BenchArgs) -> Result<(), Box<dyn std::error::Error>> {
     let c = configure(&args.run)?;
-    let report = spinejump::bench::run(&c, args.repeat.max(1))?;
+    let report = spinejump::bench::run(&c, args.repeat.max(1), args.vs_ipopt)?;
     print!("{report}");
+    if args.sweep_point {
+        let b = spinejump::bench::measure_sweep_point(&c, args.repeat.max(1))?;
+        print!("\n{}", spinejump::bench::format_sweep_point(&b, args.repeat.max(1)));
+    }
     Ok(())
 }
 

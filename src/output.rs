@@ -24,6 +24,44 @@ pub struct StartSummary {
     pub seconds: f64,
 }
 
+/// The rigid baseline `D_rigid` of the benefit `B = (D - D_rigid) / E_s`: the run's own
+/// configuration (schedule, posture, limits, starts, seed, solver settings) solved with the
+/// rigid model, its best start kept (see [`crate::run::rigid_baseline`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Baseline {
+    pub model: String,
+    pub status: String,
+    /// The baseline's best start passed the solver's convergence test.
+    pub solved: bool,
+    #[serde(rename = "D")]
+    pub d: f64,
+    /// Iterations of all its starts.
+    pub iterations: usize,
+    /// Sum of its starts' solve wall times (s; starts run side by side).
+    pub seconds: f64,
+}
+
+impl Baseline {
+    /// `D_rigid` if the baseline solved, else `NaN` (no benefit is computed from an
+    /// unconverged baseline).
+    pub fn distance(&self) -> f64 {
+        if self.solved {
+            self.d
+        } else {
+            f64::NAN
+        }
+    }
+}
+
+/// The benefit `B = (D - D_rigid) / E_s` (m/J); `NaN` without spring energy or baseline.
+pub fn benefit(d: f64, d_rigid: f64, e_s: f64) -> f64 {
+    if e_s > 0.0 {
+        (d - d_rigid) / e_s
+    } else {
+        f64::NAN
+    }
+}
+
 /// `summary.json`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Summary {
@@ -55,6 +93,16 @@ pub struct Summary {
     pub e_k: f64,
     #[serde(rename = "CVR")]
     pub cvr: f64,
+    /// Benefit `B = (D - D_rigid) / E_s` (m/J) against [`Summary::baseline`]; `None` for
+    /// models without a spine, or when the baseline did not solve or could not be set up.
+    #[serde(rename = "B", default)]
+    pub b: Option<f64>,
+    /// The rigid baseline of `B` (models with a spine).
+    #[serde(default)]
+    pub baseline: Option<Baseline>,
+    /// Why there is no `B` for a model with a spine (the baseline's setup error).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub baseline_note: Option<String>,
     pub max_violation: f64,
     /// Largest checker violation per family.
     pub violations: std::collections::BTreeMap<String, f64>,
@@ -67,7 +115,8 @@ pub struct Summary {
     pub starts: Vec<StartSummary>,
 }
 
-/// Build the summary of the best start.
+/// Build the summary of the best start; `baseline` is the rigid baseline of `B` for a model
+/// with a spine (`Err` says why there is none).
 pub fn summary(
     jump: &Jump,
     results: &[StartResult],
@@ -75,6 +124,7 @@ pub fn summary(
     t: &Trajectory,
     e: &Energetics,
     check: &CheckReport,
+    baseline: Option<Result<Baseline, String>>,
 ) -> Summary {
     use solver::Problem;
     let r = &results[best];
@@ -106,6 +156,15 @@ pub fn summary(
         e_s: e.e_s,
         e_k: e.e_k,
         cvr: e.cvr,
+        b: match &baseline {
+            Some(Ok(b)) => Some(benefit(r.distance, b.distance(), e.e_s)).filter(|v| v.is_finite()),
+            _ => None,
+        },
+        baseline_note: match &baseline {
+            Some(Err(why)) => Some(why.clone()),
+            _ => None,
+        },
+        baseline: baseline.and_then(Result::ok),
         max_violation: check.max_violation(),
         violations: check
             .families
@@ -285,6 +344,16 @@ pub fn table(s: &Summary) -> String {
     );
     let _ = writeln!(o, "  E_s, E_k(T2)      {:>10.3} / {:.3} J", s.e_s, s.e_k);
     let _ = writeln!(o, "  CVR               {:>10.2} %", 100.0 * s.cvr);
+    if let Some(b) = &s.baseline {
+        let benefit = s.b.map_or("-".to_string(), |v| format!("{v:.5}"));
+        let _ = writeln!(
+            o,
+            "  B                 {benefit:>10} m/J (rigid baseline {}: D = {:.4} m, {})",
+            b.model, b.d, b.status
+        );
+    } else if let Some(why) = &s.baseline_note {
+        let _ = writeln!(o, "  B                 no rigid baseline: {why}");
+    }
     let _ = writeln!(o, "  checker max viol. {:>10.2e}", s.max_violation);
     if s.starts.len() > 1 {
         let _ = writeln!(o, "  starts:");

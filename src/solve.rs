@@ -5,7 +5,6 @@ use crate::assembly::Nlp;
 use crate::config::SolverConfig;
 use crate::error::JumpError;
 use crate::transcription::Jump;
-use rand::SeedableRng;
 use solver::{EvalResult, Problem, Settings, Solution, Solver, Status, WarmStart};
 
 /// Relative relaxation of the inequality bounds inside the solver. IPOPT's default 1e-8
@@ -132,7 +131,8 @@ impl Jump {
     }
 
     /// The starting points of this run's configuration: a warm start if configured, else the
-    /// static guess, then `starts - 1` random guesses with seeds `seed, seed + 1, ...`.
+    /// static guess, then `starts - 1` forward-moving guesses
+    /// ([`crate::guess::seeded_guess`]) with seeds `seed, seed + 1, ...`.
     pub fn starts(&self) -> Result<Vec<(StartKind, Vec<f64>, Option<WarmStart>)>, JumpError> {
         let g = &self.config.guess;
         let mut out = Vec::new();
@@ -145,10 +145,9 @@ impl Jump {
         }
         for i in 1..g.starts {
             let seed = g.seed.wrapping_add(i as u64 - 1);
-            let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
             out.push((
                 StartKind::Random { seed },
-                crate::guess::random_guess(self, &mut rng),
+                crate::guess::seeded_guess(self, seed),
                 None,
             ));
         }

@@ -42,9 +42,9 @@ fn hind_knee_backward_solves_and_jumps_shorter() {
     assert!(o.summary.d < 4.45, "knee-backward D = {}", o.summary.d);
 }
 
-/// Multi-start (slow in the test profile; `spinejump paper` runs it too).
+/// Multi-start: the static guess and seeds 0..=6 of the forward-moving guesses. The static
+/// guess's optimum is 4.4942 m; forward-moving guesses reach the better basin (4.7079 m).
 #[test]
-#[ignore]
 fn rigid_eight_starts_reach_4_70_m() {
     let mut c = RunConfig::default();
     c.guess.starts = 8;
@@ -52,4 +52,30 @@ fn rigid_eight_starts_reach_4_70_m() {
     assert_solved_and_checked(&o);
     assert_eq!(o.summary.starts.len(), 8);
     assert!(o.summary.d >= 4.70, "best of 8: D = {}", o.summary.d);
+    // The best is a random start, and the static one is among the starts listed.
+    assert!(o.summary.starts[0].kind == "static");
+    assert!(o.summary.starts[0].d < 4.70);
+    // Every start's distance is what its own solve returned: the guesses are distinct.
+    let ds: Vec<f64> = o.summary.starts.iter().map(|s| s.d).collect();
+    assert!(ds.iter().any(|d| (d - ds[0]).abs() > 0.1), "{ds:?}");
+}
+
+/// The forward-moving guesses are deterministic per seed and differ between seeds.
+#[test]
+fn seeded_guesses_are_deterministic_and_distinct() {
+    let jump = spinejump::Jump::build(&RunConfig::default()).unwrap();
+    let a = spinejump::guess::seeded_guess(&jump, 3);
+    let b = spinejump::guess::seeded_guess(&jump, 3);
+    let c = spinejump::guess::seeded_guess(&jump, 4);
+    assert_eq!(a, b);
+    assert_ne!(a, c);
+    // They move forward and up: the takeoff node's torso is ahead of and above the start.
+    let n = jump.schedule.n_intervals;
+    let t = jump.decode(&a);
+    assert!(t.q_body[n][0] > t.q_body[0][0] && t.q_body[n][1] > t.q_body[0][1]);
+    assert!(
+        t.qd_body[n][0] > 1.0 && t.qd_body[n][1] > 1.0,
+        "{:?}",
+        t.qd_body[n]
+    );
 }

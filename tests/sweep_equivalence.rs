@@ -70,9 +70,12 @@ fn sweep_equals_independent_runs(base: RunConfig, grid: SpringGrid, name: &str) 
             "point {p} ({}, {})",
             row.k_s, row.l_rest
         );
+        // A point counts only when it converged and the checker confirms it.
+        let converged = status == "Solved" || status == "SolvedToAcceptableLevel";
+        assert_eq!(row.solved, converged, "point {p}");
         assert_eq!(
             row.feasible,
-            violation <= sweep::engine::FEASIBLE_TOL,
+            converged && violation <= sweep::engine::FEASIBLE_TOL,
             "point {p}"
         );
         // The criterion is D to 1e-6 where both solve. The sweep warm-starts from

@@ -20,10 +20,11 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-/// Largest constraint violation (checker, unscaled units) of a point that counts as a valid
-/// jump: the tolerance of the project's checker tests. The hybrid NLP often ends at the
-/// solver's iteration limit with a feasible, slowly improving iterate; such a point is kept
-/// (and serves as a warm start) when it is feasible.
+/// Largest constraint violation (checker, unscaled units) of a solved point that counts as a
+/// valid jump: the tolerance of the project's checker tests. A point counts (is drawn on the
+/// maps and serves as a warm start) only when its solve converged (`Solved` or
+/// `SolvedToAcceptableLevel`) and the checker confirms it; a best iterate of an unconverged
+/// solve is recorded in `sweep.csv` but counted as failed, however feasible it is.
 pub const FEASIBLE_TOL: f64 = 1e-6;
 
 /// What to sweep and how.
@@ -107,12 +108,14 @@ impl SweepReport {
         let warm = self.rows.iter().filter(|r| r.warm_started).count();
         let _ = writeln!(
             o,
-            "sweep: {n} of {} points of shard {}/{} done ({} this run), {solved} solved, {feasible} feasible, {} failed (infeasible)",
+            "sweep: {n} of {} points of shard {}/{} done ({} this run), {feasible} solved and checked, {} failed ({} not converged, {} converged but rejected by the checker)",
             self.header.shard.indices(&self.header.grid).len(),
             self.header.shard.index,
             self.header.shard.count,
             self.solved_now,
-            n - feasible
+            n - feasible,
+            n - solved,
+            solved - feasible
         );
         let r = &self.header.rigid;
         let _ = writeln!(
@@ -211,20 +214,7 @@ fn check_springs(base: &RunConfig, grid: &SpringGrid) -> Result<(), SweepError> 
 
 /// Solve the rigid baseline once.
 fn solve_baseline(base: &RunConfig, model: &str) -> Result<Baseline, SweepError> {
-    let mut c = base.clone();
-    c.model = model.to_string();
-    c.guess.warm_start = None;
-    let t0 = Instant::now();
-    let o = crate::run::run(&c)?;
-    let r = o.best();
-    Ok(Baseline {
-        model: model.to_string(),
-        status: format!("{:?}", r.solution.status),
-        solved: r.solution.status.is_success(),
-        d: r.distance,
-        iterations: o.results.iter().map(|s| s.solution.stats.iterations).sum(),
-        seconds: t0.elapsed().as_secs_f64(),
-    })
+    Ok(crate::run::rigid_baseline(base, model)?)
 }
 
 /// The header this sweep writes, without its baseline.
@@ -243,9 +233,9 @@ fn header(o: &SweepOptions, rigid: Baseline) -> Header {
     }
 }
 
-/// Solve one point: a warm start if given, else (or if its result is not feasible) the
-/// configuration's starts. Returns its row and, if feasible, its solution (for later warm
-/// starts).
+/// Solve one point: a warm start if given, else (or if it does not solve to a checked point)
+/// the configuration's starts. Returns its row and, if it counts (solved and checked), its
+/// solution (for later warm starts).
 fn solve_point(
     jump: &Jump,
     p: &Point,
@@ -254,7 +244,7 @@ fn solve_point(
 ) -> Result<(Row, Option<WarmStart>), SweepError> {
     let t0 = Instant::now();
     let mut total_iterations = 0;
-    let mut accepted: Option<StartResult> = None;
+    let mut tried: Vec<StartResult> = Vec::new();
     let warm_from = warm.as_ref().map(|w| w.0);
     if let Some((_, w)) = &warm {
         // The same recipe as `spinejump jump --warm`.
@@ -262,34 +252,36 @@ fn solve_point(
             .map_err(|e| crate::error::JumpError::Solver(e.to_string()))?;
         let solution = jump.solve_from(&warm_solver, &w.x, Some(w));
         total_iterations += solution.stats.iterations;
-        let t = jump.decode(&solution.x);
-        if crate::checker::check(jump, &t).max_violation() <= FEASIBLE_TOL {
-            let distance = jump.distance(&solution.x);
-            accepted = Some(StartResult {
-                kind: StartKind::Warm,
-                solution,
-                distance,
-            });
-        }
+        let distance = jump.distance(&solution.x);
+        tried.push(StartResult {
+            kind: StartKind::Warm,
+            solution,
+            distance,
+        });
     }
-    let r = match accepted {
-        Some(r) => r,
-        None => {
-            let mut results = jump.solve_all()?;
-            total_iterations += results
-                .iter()
-                .map(|r| r.solution.stats.iterations)
-                .sum::<usize>();
-            let b = best(&results)
-                .ok_or_else(|| crate::error::JumpError::Solver("no start was run".into()))?;
-            results.swap_remove(b)
-        }
-    };
+    let warm_accepted = tried.first().is_some_and(|r| {
+        r.solution.status.is_success()
+            && crate::checker::check(jump, &jump.decode(&r.solution.x)).max_violation()
+                <= FEASIBLE_TOL
+    });
+    if !warm_accepted {
+        // The warm start failed (or there was none): the configuration's starts, and the
+        // best of everything tried (solved first, then the farthest).
+        let results = jump.solve_all()?;
+        total_iterations += results
+            .iter()
+            .map(|r| r.solution.stats.iterations)
+            .sum::<usize>();
+        tried.extend(results);
+    }
+    let b =
+        best(&tried).ok_or_else(|| crate::error::JumpError::Solver("no start was run".into()))?;
+    let r = tried.swap_remove(b);
     let t = jump.decode(&r.solution.x);
     let e = jump.energetics(&t);
     let check = crate::checker::check(jump, &t);
     let solved = r.solution.status.is_success();
-    let feasible = check.max_violation() <= FEASIBLE_TOL;
+    let feasible = solved && check.max_violation() <= FEASIBLE_TOL;
     let row = Row {
         point: p.index,
         k_s: p.k_s,
@@ -301,11 +293,7 @@ fn solve_point(
         e_m: e.e_m,
         e_s: e.e_s,
         e_k: e.e_k,
-        b: if e.e_s > 0.0 {
-            (r.distance - d_rigid) / e.e_s
-        } else {
-            f64::NAN
-        },
+        b: crate::output::benefit(r.distance, d_rigid, e.e_s),
         cvr: e.cvr,
         iterations: r.solution.stats.iterations,
         total_iterations,
@@ -421,16 +409,15 @@ pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
     let next = AtomicUsize::new(0);
     let failures = AtomicUsize::new(done.iter().filter(|r| !r.feasible).count());
     let bar = progress_bar(o.progress, o.shard.indices(&o.grid).len(), done.len());
-    bar.set_message(format!("{} failed", failures.load(Ordering::SeqCst)));
+    bar.set_message(format!(
+        "{} failed (not solved and checked)",
+        failures.load(Ordering::SeqCst)
+    ));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(o.jobs)
         .build()
         .map_err(|e| SweepError::Usage(format!("--jobs: {e}")))?;
-    let d_rigid = if header.rigid.solved {
-        header.rigid.d
-    } else {
-        f64::NAN
-    };
+    let d_rigid = header.rigid.distance();
     let work = || loop {
         if stop.load(Ordering::SeqCst) {
             return;
@@ -461,7 +448,10 @@ pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
                     solved.lock().unwrap()[index] = Some(Arc::new(s));
                 }
                 new_rows.lock().unwrap().push(row);
-                bar.set_message(format!("{} failed", failures.load(Ordering::SeqCst)));
+                bar.set_message(format!(
+                    "{} failed (not solved and checked)",
+                    failures.load(Ordering::SeqCst)
+                ));
                 bar.inc(1);
             }
             Err(e) => {

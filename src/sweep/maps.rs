@@ -20,7 +20,7 @@ const QUANTITIES: [Quantity; 4] = [
     ("CVR", "%", |r| 100.0 * r.cvr),
 ];
 
-/// The maps' grids: one value per grid point, `None` where the point is not feasible, is
+/// The maps' grids: one value per grid point, `None` where the point did not solve (converged and checked), is
 /// missing or its value is not finite.
 pub fn grids(grid: &SpringGrid, rows: &[Row]) -> Vec<Grid> {
     let mut by_point: Vec<Option<&Row>> = vec![None; grid.len()];
@@ -50,7 +50,7 @@ pub fn grids(grid: &SpringGrid, rows: &[Row]) -> Vec<Grid> {
 
 /// Draw `dir/figures/fig4_contours` (the four panels) and `dir/figures/contour_<Q>` (one map
 /// each) for the report's rows; when the grid cannot be drawn (fewer than two values on an
-/// axis, or no feasible point) the report says why instead.
+/// axis, or no solved point) the report says why instead.
 pub fn draw_into(
     report: &mut SweepReport,
     dir: &Path,
@@ -62,7 +62,7 @@ pub fn draw_into(
         return Ok(());
     }
     if !report.rows.iter().any(|r| r.feasible) {
-        report.figure_note = Some("no point is feasible".into());
+        report.figure_note = Some("no point solved (converged and checked)".into());
         return Ok(());
     }
     let figures = dir.join("figures");

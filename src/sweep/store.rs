@@ -49,17 +49,9 @@ pub struct Method {
     pub rigid_model: String,
 }
 
-/// The rigid baseline `D_rigid` of the benefit `B = (D - D_rigid) / E_s`, solved once.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Baseline {
-    pub model: String,
-    pub status: String,
-    pub solved: bool,
-    #[serde(rename = "D")]
-    pub d: f64,
-    pub iterations: usize,
-    pub seconds: f64,
-}
+/// The rigid baseline `D_rigid` of the benefit `B = (D - D_rigid) / E_s`, solved once per
+/// sweep (the same record as a single run's `summary.json` holds).
+pub use crate::output::Baseline;
 
 /// `sweep.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -152,9 +144,10 @@ pub struct Row {
     pub status: String,
     /// The solver's convergence test passed.
     pub solved: bool,
-    /// The independent checker finds every constraint within [`super::engine::FEASIBLE_TOL`]
-    /// (the returned iterate is a valid jump even if the solver stopped at its iteration
-    /// limit); the maps draw feasible points and mark the others as failed.
+    /// The point counts: the solver converged (`solved`) and the independent checker finds
+    /// every constraint within [`super::engine::FEASIBLE_TOL`]. The maps draw these points and
+    /// mark the others as failed; a best iterate of an unconverged solve never counts, however
+    /// small its violation (`max_violation` has it).
     pub feasible: bool,
     #[serde(rename = "D")]
     pub d: f64,
