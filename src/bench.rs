@@ -1,6 +1,8 @@
 //! `spinejump bench`: wall time of the sample setup from the static guess, with the solver's
 //! split between function evaluation, factorization and the rest; with `--vs-ipopt` (cargo
-//! feature `ipopt`) the identical NLP from the identical start solved by IPOPT beside it.
+//! feature `ipopt`) the identical NLP from the identical start solved by IPOPT beside it;
+//! with `--sweep-point` where the time of a warm-started sweep point goes; with
+//! `--warm-recipes` what the warm-start options buy where the solver converges.
 
 use crate::config::RunConfig;
 use crate::error::JumpError;
@@ -232,8 +234,20 @@ fn fixed_spring(base: &RunConfig, k_s: f64, l_rest: f64) -> Result<Jump, JumpErr
 /// (150 N/m, 0.80 m) solved from the static guess, then its grid neighbour (160 N/m, 0.80 m)
 /// solved cold and warm-started from it with the sweep's recipe
 /// ([`crate::solve::warm_settings`]: multipliers taken, bound push 1e-9, `mu_init` 1e-6) and
-/// with other `mu_init` values, `repeat` times each (medians).
-pub fn measure_sweep_point(base: &RunConfig, repeat: usize) -> Result<SweepPointBench, JumpError> {
+/// with other `mu_init` values, `repeat` times each (medians). With `vs_ipopt`, also IPOPT on
+/// the neighbour cold and from IPOPT's own solution of the source point (primal point only:
+/// the adapter takes no multipliers), which shows what a warm start costs with a solver that
+/// converges on this NLP.
+pub fn measure_sweep_point(
+    base: &RunConfig,
+    repeat: usize,
+    vs_ipopt: bool,
+) -> Result<SweepPointBench, JumpError> {
+    if vs_ipopt && !WITH_IPOPT {
+        return Err(JumpError::Solver(
+            "--vs-ipopt: this binary was built without IPOPT (cargo feature `ipopt`)".into(),
+        ));
+    }
     let (source, target) = ([150.0, 0.8], [160.0, 0.8]);
     let from = fixed_spring(base, source[0], source[1])?;
     let to = fixed_spring(base, target[0], target[1])?;
@@ -273,6 +287,31 @@ pub fn measure_sweep_point(base: &RunConfig, repeat: usize) -> Result<SweepPoint
         recipe: "primal x only, cold settings".into(),
         timing: time(&to, repeat, || to.solve_from(&cold, &warm.x, None)),
     });
+    if vs_ipopt {
+        let settings = crate::solve::settings(&base.solver);
+        let ipopt_source = ipopt_solve(&from, &x_from, &settings);
+        rows.push(WarmRow {
+            recipe: format!(
+                "IPOPT source, static guess ({:?}, {} it.)",
+                ipopt_source.status, ipopt_source.stats.iterations
+            ),
+            timing: time(&from, 1, || ipopt_source.clone()),
+        });
+        rows.push(WarmRow {
+            recipe: "IPOPT cold (static guess)".into(),
+            timing: time(&to, repeat, || ipopt_solve(&to, &x_to, &settings)),
+        });
+        for mu_init in [settings.mu_init, 1e-4] {
+            let s = Settings {
+                mu_init,
+                ..settings.clone()
+            };
+            rows.push(WarmRow {
+                recipe: format!("IPOPT from IPOPT's source x, mu_init {mu_init:.0e}"),
+                timing: time(&to, repeat, || ipopt_solve(&to, &ipopt_source.x, &s)),
+            });
+        }
+    }
     Ok(SweepPointBench {
         source,
         source_timing,
@@ -298,14 +337,14 @@ pub fn format_sweep_point(b: &SweepPointBench, repeat: usize) -> String {
     );
     let _ = writeln!(
         o,
-        "{:<32} {:<24} {:>5} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8}",
+        "{:<44} {:<24} {:>5} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8}",
         "start", "status", "iter", "wall s", "eval s", "fact s", "rest s", "ms/iter", "D m"
     );
     for r in &b.rows {
         let s = &r.timing;
         let _ = writeln!(
             o,
-            "{:<32} {:<24} {:>5} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.3} {:>8.4}",
+            "{:<44} {:<24} {:>5} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.3} {:>8.4}",
             r.recipe,
             s.status,
             s.iterations,
@@ -315,6 +354,101 @@ pub fn format_sweep_point(b: &SweepPointBench, repeat: usize) -> String {
             s.wall - s.evaluation - s.factorization,
             1e3 * s.wall / s.iterations.max(1) as f64,
             s.distance
+        );
+    }
+    o
+}
+
+/// One warm start of the rigid neighbour: the recipe's bound push (`warm_start_bound_push`,
+/// `_bound_frac` and `_mult_bound_push` alike) and `mu_init`, and what it cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecipeRow {
+    pub tau_max: f64,
+    pub bound_push: f64,
+    pub mu_init: f64,
+    pub timing: Timing,
+}
+
+/// The warm-start recipe where the solver converges (the rigid model): the sample setup
+/// solved from the static guess, then the same setup with a lower torque bound `tau_max`
+/// (180 and 170 N m: a small and a larger step) solved cold (`bound_push` and `mu_init`
+/// `NaN`) and warm-started from it over a grid of bound pushes and `mu_init` values, with the
+/// multipliers taken ([`crate::solve::warm_settings`] otherwise).
+pub fn measure_warm_recipes(base: &RunConfig) -> Result<Vec<RecipeRow>, JumpError> {
+    let solver_error = |e: solver::SettingsError| JumpError::Solver(e.to_string());
+    let mut c = base.clone();
+    c.model = "rigid".into();
+    c.guess.warm_start = None;
+    let a = Jump::build(&c)?;
+    let cold = Solver::new(crate::solve::settings(&c.solver)).map_err(solver_error)?;
+    let source = a.solve_from(&cold, &crate::guess::static_guess(&a), None);
+    let w = source.warm_start();
+    let mut rows = Vec::new();
+    for tau_max in [180.0, 170.0] {
+        let mut ct = c.clone();
+        ct.limits.tau_max = tau_max;
+        let b = Jump::build(&ct)?;
+        let x0 = crate::guess::static_guess(&b);
+        rows.push(RecipeRow {
+            tau_max,
+            bound_push: f64::NAN,
+            mu_init: f64::NAN,
+            timing: time(&b, 1, || b.solve_from(&cold, &x0, None)),
+        });
+        let recipe = crate::solve::warm_settings(&ct.solver);
+        for bound_push in [1e-9, 1e-6, 1e-3] {
+            for mu_init in [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9] {
+                let s = Settings {
+                    mu_init,
+                    warm_start_bound_push: bound_push,
+                    warm_start_bound_frac: bound_push,
+                    warm_start_mult_bound_push: bound_push,
+                    ..recipe.clone()
+                };
+                let solver = Solver::new(s).map_err(solver_error)?;
+                rows.push(RecipeRow {
+                    tau_max,
+                    bound_push,
+                    mu_init,
+                    timing: time(&b, 1, || b.solve_from(&solver, &w.x, Some(&w))),
+                });
+            }
+        }
+    }
+    Ok(rows)
+}
+
+/// The warm-start recipe table.
+pub fn format_warm_recipes(rows: &[RecipeRow]) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "rigid sample setup warm-started at a lower tau_max (sweep recipe: bound push 1e-9, mu_init 1e-6)"
+    );
+    let _ = writeln!(
+        o,
+        "{:>8} {:>10} {:>8} {:<24} {:>5} {:>9} {:>8}",
+        "tau_max", "bound push", "mu_init", "status", "iter", "wall s", "D m"
+    );
+    for r in rows {
+        let (push, mu) = if r.bound_push.is_nan() {
+            ("cold".to_string(), "-".to_string())
+        } else {
+            (
+                format!("{:.0e}", r.bound_push),
+                format!("{:.0e}", r.mu_init),
+            )
+        };
+        let _ = writeln!(
+            o,
+            "{:>8.1} {:>10} {:>8} {:<24} {:>5} {:>9.4} {:>8.4}",
+            r.tau_max,
+            push,
+            mu,
+            r.timing.status,
+            r.timing.iterations,
+            r.timing.wall,
+            r.timing.distance
         );
     }
     o

@@ -182,6 +182,9 @@ struct BenchArgs {
     /// Also measure a warm-started sweep point (cold against warm-start recipes).
     #[arg(long)]
     sweep_point: bool,
+    /// Also compare warm-start recipes (bound push, mu_init) on the rigid model.
+    #[arg(long)]
+    warm_recipes: bool,
 }
 
 /// The configuration: the file (or the defaults), then the flags.
@@ -276,8 +279,12 @@ fn bench(args: BenchArgs) -> Result<(), Box<dyn std::error::Error>> {
     let report = spinejump::bench::run(&c, args.repeat.max(1), args.vs_ipopt)?;
     print!("{report}");
     if args.sweep_point {
-        let b = spinejump::bench::measure_sweep_point(&c, args.repeat.max(1))?;
+        let b = spinejump::bench::measure_sweep_point(&c, args.repeat.max(1), args.vs_ipopt)?;
         print!("\n{}", spinejump::bench::format_sweep_point(&b, args.repeat.max(1)));
+    }
+    if args.warm_recipes {
+        let rows = spinejump::bench::measure_warm_recipes(&c)?;
+        print!("\n{}", spinejump::bench::format_warm_recipes(&rows));
     }
     Ok(())
 }
