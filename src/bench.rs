@@ -233,7 +233,7 @@ fn fixed_spring(base: &RunConfig, k_s: f64, l_rest: f64) -> Result<Jump, JumpErr
 /// Measure a sweep point of issue 5's 20 x 21 grid: the hybrid with the spring fixed at
 /// (150 N/m, 0.80 m) solved from the static guess, then its grid neighbour (160 N/m, 0.80 m)
 /// solved cold and warm-started from it with the sweep's recipe
-/// ([`crate::solve::warm_settings`]: multipliers taken, bound push 1e-9, `mu_init` 1e-6) and
+/// ([`crate::solve::warm_settings`]: multipliers taken, small bound push and `mu_init`) and
 /// with other `mu_init` values, `repeat` times each (medians). With `vs_ipopt`, also IPOPT on
 /// the neighbour cold and from IPOPT's own solution of the source point (primal point only:
 /// the adapter takes no multipliers), which shows what a warm start costs with a solver that
@@ -423,7 +423,9 @@ pub fn format_warm_recipes(rows: &[RecipeRow]) -> String {
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "rigid sample setup warm-started at a lower tau_max (sweep recipe: bound push 1e-9, mu_init 1e-6)"
+        "rigid sample setup warm-started at a lower tau_max (the sweep's recipe: bound push {:.0e}, mu_init {:.0e})",
+        crate::solve::WARM_BOUND_PUSH,
+        crate::solve::WARM_MU_INIT
     );
     let _ = writeln!(
         o,

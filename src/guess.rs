@@ -141,17 +141,17 @@ pub struct PushShape {
     pub launch_angle: f64,
     /// Pitch at takeoff (nose-up, `<= 0`); the pitch rate follows from symmetric flight.
     pub takeoff_pitch: f64,
-    /// Scale of the forces that reproduce the motion (the optimizer starts off the dynamics).
+    /// Factor on the forces fitted to the motion (0.8 to 1.2 in random shapes).
     pub force_scale: f64,
 }
 
 impl PushShape {
     /// A random shape over the ranges a standing jump of this size explores: crouch shifts
-    /// up to 0.4 m back and 0.1 m down, crouch pitches of -0.4 to 0.4 rad, push phases of 0.2
+    /// of 0.4 m back to 0.1 m forward and 0.1 m down to 0.15 m up, crouch pitches of -0.4 to 0.4 rad, push phases of 0.2
     /// to 0.5 s, takeoff angles of 30 to 60 degrees, aimed distances of 3 to 5.5 m, takeoff
-    /// pitches of 0 to -0.6 rad. (On the rigid sample setup, none of 7 pushes shorter than
-    /// 0.2 s in a sample of 40 random shapes left the static guess's 4.4942 m basin; about a
-    /// quarter of the shapes over these ranges end at 4.7079 m.)
+    /// pitches of 0 to -0.6 rad, force factors of 0.8 to 1.2. (On the rigid sample setup, none of
+    /// 7 pushes shorter than 0.2 s in a first sample of 40 shapes left the static guess's
+    /// 4.4942 m basin; over these ranges 10 of 40 seeds end at 4.70 m or more.)
     pub fn random<R: Rng>(rng: &mut R) -> PushShape {
         PushShape {
             crouch: [rng.random_range(-0.4..0.1), rng.random_range(-0.1..0.15)],
@@ -388,4 +388,3 @@ fn finish(
     t.vz = c[3].max(v_min);
     jump.encode(&t)
 }
-
