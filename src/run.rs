@@ -110,8 +110,10 @@ mod tests {
     /// The sample setup on a 0.05 s step, few iterations: what matters here is the
     /// bookkeeping of `B`, not the optimum.
     fn coarse(model: &str) -> RunConfig {
-        let mut c = RunConfig::default();
-        c.model = model.into();
+        let mut c = RunConfig {
+            model: model.into(),
+            ..RunConfig::default()
+        };
         c.schedule.time_step = 0.05;
         c.solver.max_iter = 150;
         c
