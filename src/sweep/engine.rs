@@ -103,19 +103,18 @@ impl SweepReport {
         use std::fmt::Write as _;
         let mut o = String::new();
         let n = self.rows.len();
-        let solved = self.rows.iter().filter(|r| r.solved).count();
-        let feasible = self.rows.iter().filter(|r| r.feasible).count();
+        let counted = self.rows.iter().filter(|r| r.counts()).count();
+        let unconverged = self.rows.iter().filter(|r| !r.solved).count();
+        let rejected = self.rows.iter().filter(|r| r.solved && !r.feasible).count();
         let warm = self.rows.iter().filter(|r| r.warm_started).count();
         let _ = writeln!(
             o,
-            "sweep: {n} of {} points of shard {}/{} done ({} this run), {feasible} solved and checked, {} failed ({} not converged, {} converged but rejected by the checker)",
+            "sweep: {n} of {} points of shard {}/{} done ({} this run), {counted} solved and checked, {} failed ({unconverged} not converged, {rejected} converged but rejected by the checker)",
             self.header.shard.indices(&self.header.grid).len(),
             self.header.shard.index,
             self.header.shard.count,
             self.solved_now,
-            n - feasible,
-            n - solved,
-            solved - feasible
+            n - counted,
         );
         let r = &self.header.rigid;
         let _ = writeln!(
@@ -136,7 +135,7 @@ impl SweepReport {
         if let Some(b) = self
             .rows
             .iter()
-            .filter(|r| r.feasible && r.d.is_finite())
+            .filter(|r| r.counts() && r.d.is_finite())
             .max_by(|a, b| a.d.total_cmp(&b.d))
         {
             let _ = writeln!(
@@ -407,7 +406,7 @@ pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
     let failure: Mutex<Option<SweepError>> = Mutex::new(None);
     let stop = AtomicBool::new(false);
     let next = AtomicUsize::new(0);
-    let failures = AtomicUsize::new(done.iter().filter(|r| !r.feasible).count());
+    let failures = AtomicUsize::new(done.iter().filter(|r| !r.counts()).count());
     let bar = progress_bar(o.progress, o.shard.indices(&o.grid).len(), done.len());
     bar.set_message(format!(
         "{} failed (not solved and checked)",
@@ -441,7 +440,7 @@ pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
             });
         match result {
             Ok((row, solution)) => {
-                if !row.feasible {
+                if !row.counts() {
                     failures.fetch_add(1, Ordering::SeqCst);
                 }
                 if let Some(s) = solution {

@@ -37,7 +37,7 @@ pub fn grids(grid: &SpringGrid, rows: &[Row]) -> Vec<Grid> {
             values: by_point
                 .iter()
                 .map(|r| {
-                    r.filter(|r| r.feasible)
+                    r.filter(|r| r.counts())
                         .map(value)
                         .filter(|v| v.is_finite())
                 })
@@ -61,7 +61,7 @@ pub fn draw_into(
         report.figure_note = Some("a map needs at least two values on each axis".into());
         return Ok(());
     }
-    if !report.rows.iter().any(|r| r.feasible) {
+    if !report.rows.iter().any(|r| r.counts()) {
         report.figure_note = Some("no point solved (converged and checked)".into());
         return Ok(());
     }

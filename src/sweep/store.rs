@@ -177,6 +177,15 @@ pub struct Row {
     pub start: String,
 }
 
+impl Row {
+    /// Whether the point counts (drawn on the maps, used as a warm start, not a failure):
+    /// converged and confirmed by the checker. Rows written before `feasible` required
+    /// convergence are read the same way.
+    pub fn counts(&self) -> bool {
+        self.solved && self.feasible
+    }
+}
+
 /// Read `sweep.json`, if the directory has one.
 pub fn read_header(dir: &Path) -> Result<Option<Header>, StoreError> {
     let path = dir.join(HEADER_FILE);
@@ -361,6 +370,21 @@ mod tests {
                 "static".into()
             },
         }
+    }
+
+    #[test]
+    fn only_converged_and_checked_points_count() {
+        let h = header();
+        let mut r = row(&h, 0);
+        assert!(r.counts());
+        // A feasible best iterate of an unconverged solve (as older sweeps recorded it).
+        r.solved = false;
+        r.status = "MaxIterations".into();
+        assert!(!r.counts());
+        // Converged but rejected by the checker.
+        r.solved = true;
+        r.feasible = false;
+        assert!(!r.counts());
     }
 
     #[test]
