@@ -151,7 +151,7 @@ impl PushShape {
     /// to 0.5 s, takeoff angles of 30 to 60 degrees, aimed distances of 3 to 5.5 m, takeoff
     /// pitches of 0 to -0.6 rad, force factors of 0.8 to 1.2. (On the rigid sample setup, none of
     /// 7 pushes shorter than 0.2 s in a first sample of 40 shapes left the static guess's
-    /// 4.4942 m basin; over these ranges 10 of 40 seeds end at 4.70 m or more.)
+    /// 4.4942 m basin; over these ranges 9 of 40 seeds end at 4.7079 m, 1 at 4.6994 m.)
     pub fn random<R: Rng>(rng: &mut R) -> PushShape {
         PushShape {
             crouch: [rng.random_range(-0.4..0.1), rng.random_range(-0.1..0.15)],
