@@ -42,22 +42,37 @@ fn hind_knee_backward_solves_and_jumps_shorter() {
     assert!(o.summary.d < 4.45, "knee-backward D = {}", o.summary.d);
 }
 
-/// Multi-start: the static guess and seeds 0..=6 of the forward-moving guesses. The static
-/// guess's optimum is 4.4942 m; forward-moving guesses reach the better basin (4.7079 m).
+/// Multi-start: the static guess and seeds 0..=6 of the forward-moving guesses. With the
+/// solver of this writing the static guess ends at 4.4942 m and seeds 2 and 4 reach the better
+/// basin (4.7079 m); which start finds it depends on the solver's path, the best must.
 #[test]
 fn rigid_eight_starts_reach_4_70_m() {
     let mut c = RunConfig::default();
     c.guess.starts = 8;
     let o = spinejump::run::run(&c).unwrap();
+    let s = &o.summary;
+    eprintln!(
+        "starts: {:?}",
+        s.starts
+            .iter()
+            .map(|st| (st.kind.clone(), st.status.clone(), st.d))
+            .collect::<Vec<_>>()
+    );
     assert_solved_and_checked(&o);
-    assert_eq!(o.summary.starts.len(), 8);
-    assert!(o.summary.d >= 4.70, "best of 8: D = {}", o.summary.d);
-    // The best is a random start, and the static one is among the starts listed.
-    assert!(o.summary.starts[0].kind == "static");
-    assert!(o.summary.starts[0].d < 4.70);
-    // Every start's distance is what its own solve returned: the guesses are distinct.
-    let ds: Vec<f64> = o.summary.starts.iter().map(|s| s.d).collect();
-    assert!(ds.iter().any(|d| (d - ds[0]).abs() > 0.1), "{ds:?}");
+    assert_eq!(s.starts.len(), 8);
+    assert_eq!(s.starts[0].kind, "static");
+    for (i, st) in s.starts.iter().enumerate().skip(1) {
+        assert_eq!(st.seed, Some(i as u64 - 1), "{}", st.kind);
+    }
+    assert!(s.d >= 4.70, "best of 8: D = {}", s.d);
+    // The kept start is the farthest solved one.
+    let farthest = s
+        .starts
+        .iter()
+        .filter(|st| st.status == "Solved" || st.status == "SolvedToAcceptableLevel")
+        .map(|st| st.d)
+        .fold(f64::MIN, f64::max);
+    assert_eq!(s.d, farthest);
 }
 
 /// The forward-moving guesses are deterministic per seed and differ between seeds.
