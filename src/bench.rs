@@ -264,7 +264,7 @@ pub fn measure_sweep_point(
         timing: time(&to, repeat, || to.solve_from(&cold, &x_to, None)),
     });
     let recipe = crate::solve::warm_settings(&base.solver);
-    for mu_init in [recipe.mu_init, 1e-4, 1e-8] {
+    for mu_init in [recipe.mu_init, 1e-6, 1e-8] {
         let settings = Settings {
             mu_init,
             ..recipe.clone()

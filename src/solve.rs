@@ -25,15 +25,17 @@ pub fn settings(c: &SolverConfig) -> Settings {
 }
 
 /// Bound push of a warm start (IPOPT's `warm_start_bound_push`, `_bound_frac` and
-/// `_mult_bound_push` alike). Measured with `spinejump bench --warm-recipes` on the rigid
-/// sample setup warm-started at a lower torque bound: with `mu_init` 1e-6, a push of 1e-6
-/// takes 22 / 47 iterations (tau_max 180 / 170 N m; cold 72 / 67), 1e-9 takes 22 / 71 and
-/// IPOPT's default 1e-3 takes 28 / 94.
+/// `_mult_bound_push` alike). Measured with `spinejump bench --warm-recipes` (the rigid sample
+/// setup warm-started at a lower torque bound, 180 / 170 N m) with main's solver at f5de643:
+/// with `mu_init` 1e-4 a push of 1e-6 takes 30 / 40 iterations (cold 67 / 77), 1e-9 takes
+/// 49 / 48 and IPOPT's default 1e-3 takes 39 / 50.
 pub const WARM_BOUND_PUSH: f64 = 1e-6;
 
-/// Barrier parameter a warm start begins with. In the same measurement 1e-6 is the fastest
-/// with the push above on both steps (1e-7: 20 / 68, 1e-5: 32 / 52, 1e-4: 36 / 62).
-pub const WARM_MU_INIT: f64 = 1e-6;
+/// Barrier parameter a warm start begins with. With the push above: 1e-4 takes 30 / 40
+/// iterations on the two rigid steps (1e-6: 29 / 92, 1e-3: 43 / 49), and on a step of the
+/// hybrid sweep grid (`spinejump bench --sweep-point`: 150 -> 160 N/m) 38 against 55 for 1e-6
+/// and 418 cold.
+pub const WARM_MU_INIT: f64 = 1e-4;
 
 /// Settings for a primal-dual warm start (IPOPT's usual warm-start recipe): take the
 /// multipliers, push the point only slightly into its bounds, start with a small barrier.
