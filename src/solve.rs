@@ -5,7 +5,6 @@ use crate::assembly::Nlp;
 use crate::config::SolverConfig;
 use crate::error::JumpError;
 use crate::transcription::Jump;
-use rand::SeedableRng;
 use solver::{EvalResult, Problem, Settings, Solution, Solver, Status, WarmStart};
 
 /// Relative relaxation of the inequality bounds inside the solver. IPOPT's default 1e-8
@@ -25,15 +24,28 @@ pub fn settings(c: &SolverConfig) -> Settings {
     }
 }
 
+/// Bound push of a warm start (IPOPT's `warm_start_bound_push`, `_bound_frac` and
+/// `_mult_bound_push` alike). Measured with `spinejump bench --warm-recipes` (the rigid sample
+/// setup warm-started at a lower torque bound, 180 / 170 N m) with main's solver at f5de643:
+/// with `mu_init` 1e-4 a push of 1e-6 takes 30 / 40 iterations (cold 67 / 77), 1e-9 takes
+/// 49 / 48 and IPOPT's default 1e-3 takes 39 / 50.
+pub const WARM_BOUND_PUSH: f64 = 1e-6;
+
+/// Barrier parameter a warm start begins with. With the push above: 1e-4 takes 30 / 40
+/// iterations on the two rigid steps (1e-6: 29 / 92, 1e-3: 43 / 49), and on a step of the
+/// hybrid sweep grid (`spinejump bench --sweep-point`: 150 -> 160 N/m) 38 against 55 for 1e-6
+/// and 418 cold.
+pub const WARM_MU_INIT: f64 = 1e-4;
+
 /// Settings for a primal-dual warm start (IPOPT's usual warm-start recipe): take the
 /// multipliers, push the point only slightly into its bounds, start with a small barrier.
 pub fn warm_settings(c: &SolverConfig) -> Settings {
     Settings {
         warm_start_init_point: true,
-        warm_start_bound_push: 1e-9,
-        warm_start_bound_frac: 1e-9,
-        warm_start_mult_bound_push: 1e-9,
-        mu_init: 1e-6,
+        warm_start_bound_push: WARM_BOUND_PUSH,
+        warm_start_bound_frac: WARM_BOUND_PUSH,
+        warm_start_mult_bound_push: WARM_BOUND_PUSH,
+        mu_init: WARM_MU_INIT,
         ..settings(c)
     }
 }
@@ -132,7 +144,8 @@ impl Jump {
     }
 
     /// The starting points of this run's configuration: a warm start if configured, else the
-    /// static guess, then `starts - 1` random guesses with seeds `seed, seed + 1, ...`.
+    /// static guess, then `starts - 1` forward-moving guesses
+    /// ([`crate::guess::seeded_guess`]) with seeds `seed, seed + 1, ...`.
     pub fn starts(&self) -> Result<Vec<(StartKind, Vec<f64>, Option<WarmStart>)>, JumpError> {
         let g = &self.config.guess;
         let mut out = Vec::new();
@@ -145,10 +158,9 @@ impl Jump {
         }
         for i in 1..g.starts {
             let seed = g.seed.wrapping_add(i as u64 - 1);
-            let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
             out.push((
                 StartKind::Random { seed },
-                crate::guess::random_guess(self, &mut rng),
+                crate::guess::seeded_guess(self, seed),
                 None,
             ));
         }

@@ -49,17 +49,9 @@ pub struct Method {
     pub rigid_model: String,
 }
 
-/// The rigid baseline `D_rigid` of the benefit `B = (D - D_rigid) / E_s`, solved once.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Baseline {
-    pub model: String,
-    pub status: String,
-    pub solved: bool,
-    #[serde(rename = "D")]
-    pub d: f64,
-    pub iterations: usize,
-    pub seconds: f64,
-}
+/// The rigid baseline `D_rigid` of the benefit `B = (D - D_rigid) / E_s`, solved once per
+/// sweep (the same record as a single run's `summary.json` holds).
+pub use crate::output::Baseline;
 
 /// `sweep.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -152,9 +144,10 @@ pub struct Row {
     pub status: String,
     /// The solver's convergence test passed.
     pub solved: bool,
-    /// The independent checker finds every constraint within [`super::engine::FEASIBLE_TOL`]
-    /// (the returned iterate is a valid jump even if the solver stopped at its iteration
-    /// limit); the maps draw feasible points and mark the others as failed.
+    /// The point counts: the solver converged (`solved`) and the independent checker finds
+    /// every constraint within [`super::engine::FEASIBLE_TOL`]. The maps draw these points and
+    /// mark the others as failed; a best iterate of an unconverged solve never counts, however
+    /// small its violation (`max_violation` has it).
     pub feasible: bool,
     #[serde(rename = "D")]
     pub d: f64,
@@ -182,6 +175,15 @@ pub struct Row {
     pub warm_from: Option<usize>,
     /// The accepted start: `warm`, `static` or `random <seed>`.
     pub start: String,
+}
+
+impl Row {
+    /// Whether the point counts (drawn on the maps, used as a warm start, not a failure):
+    /// converged and confirmed by the checker. Rows written before `feasible` required
+    /// convergence are read the same way.
+    pub fn counts(&self) -> bool {
+        self.solved && self.feasible
+    }
 }
 
 /// Read `sweep.json`, if the directory has one.
@@ -368,6 +370,21 @@ mod tests {
                 "static".into()
             },
         }
+    }
+
+    #[test]
+    fn only_converged_and_checked_points_count() {
+        let h = header();
+        let mut r = row(&h, 0);
+        assert!(r.counts());
+        // A feasible best iterate of an unconverged solve (as older sweeps recorded it).
+        r.solved = false;
+        r.status = "MaxIterations".into();
+        assert!(!r.counts());
+        // Converged but rejected by the checker.
+        r.solved = true;
+        r.feasible = false;
+        assert!(!r.counts());
     }
 
     #[test]
