@@ -104,29 +104,8 @@ fn sweep_equals_independent_runs(base: RunConfig, grid: SpringGrid, name: &str) 
     let _ = std::fs::remove_dir_all(&out);
 }
 
-/// The sample setup on a 0.05 s step (20 intervals), one start per point.
-fn coarse() -> RunConfig {
-    let mut c = RunConfig::default();
-    c.model = "hybrid".into();
-    c.schedule.time_step = 0.05;
-    c.solver.max_wall_time = 1e4;
-    c.guess.starts = 1;
-    c
-}
-
+/// The 3 x 3 check on the sample setup itself (0.02 s step).
 #[test]
-fn a_2x2_sweep_equals_four_independent_runs() {
-    let grid = SpringGrid {
-        k_s: Axis::parse("--k", "120:160:2").unwrap(),
-        l_rest: Axis::parse("--lrest", "0.75:0.8:2").unwrap(),
-    };
-    sweep_equals_independent_runs(coarse(), grid, "2x2");
-}
-
-/// The 3 x 3 check on the sample setup itself (0.02 s step). Slow in the test
-/// profile: `cargo test --release --test sweep_equivalence -- --ignored`.
-#[test]
-#[ignore]
 fn a_3x3_sweep_of_the_sample_setup_equals_nine_independent_runs() {
     let mut c = RunConfig::default();
     c.model = "hybrid".into();
