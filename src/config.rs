@@ -210,6 +210,11 @@ pub struct SolverConfig {
     pub max_wall_time: f64,
     /// 0 = silent, 5 = per-iteration log on stderr. Default 0.
     pub print_level: u8,
+    /// Regularize the KKT system by the inertia-free curvature test (Chiang & Zavala) instead
+    /// of IPOPT's inertia-based correction. Default false (IPOPT's). Measured on the sample
+    /// setup: hybrid 117 against 287 iterations, the paper's fixed spring 323 against 197
+    /// (solver/README.md).
+    pub inertia_free: bool,
 }
 
 impl Default for SolverConfig {
@@ -219,6 +224,7 @@ impl Default for SolverConfig {
             max_iter: 3000,
             max_wall_time: 60.0,
             print_level: 0,
+            inertia_free: false,
         }
     }
 }

@@ -520,7 +520,18 @@ fn is_usage_error(err: &(dyn std::error::Error + 'static)) -> bool {
     )
 }
 
+/// Rust ignores SIGPIPE, which turns a closed pipe (`spinejump jump | head`) into a panic at
+/// the next print; a command-line tool should end quietly instead, as `cat` does.
+fn restore_default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called once at start-up before any thread exists; SIG_DFL is a valid action.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    restore_default_sigpipe();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(err) => {

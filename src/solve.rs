@@ -20,6 +20,7 @@ pub fn settings(c: &SolverConfig) -> Settings {
         max_iter: c.max_iter,
         max_wall_time: c.max_wall_time,
         print_level: c.print_level,
+        inertia_free: c.inertia_free,
         ..Settings::default()
     }
 }
