@@ -259,13 +259,10 @@ fn free_times_checker_catches_an_inconsistent_step() {
     assert!(c.family("dynamics").unwrap() > 1e-5, "{c:?}");
 }
 
-/// Each hybrid variant: the returned trajectory passes the independent checker on every
-/// family (whatever the status: the solver's hybrid convergence is not this test's subject);
-/// the plastic lock conserves the torso's linear momentum across T4 to 1e-9.
-/// Slow (one hybrid solve per variant, 20-60 s each in a debug build).
+/// Each hybrid variant solves and its returned trajectory passes the independent checker on
+/// every family; the plastic lock conserves the torso's linear momentum across T4 to 1e-9.
 #[test]
-#[ignore]
-fn every_hybrid_variant_passes_the_checker() {
+fn every_hybrid_variant_solves_and_passes_the_checker() {
     for v in [
         Variant::PlasticLock,
         Variant::Implicit,
@@ -281,6 +278,12 @@ fn every_hybrid_variant_passes_the_checker() {
             o.summary.status,
             o.summary.d,
             o.summary.iterations
+        );
+        assert!(
+            o.best().solution.status.is_success(),
+            "{}: {}",
+            v.name(),
+            o.summary.status
         );
         common::assert_checked(&o, &["dynamics", "torque", "takeoff"]);
         if v == Variant::PlasticLock {
