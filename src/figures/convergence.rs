@@ -11,7 +11,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::canvas::{write_figure, Area};
-use super::style::{finite, note_font, padded, series_color, style_axes, tick, title_font};
+use super::style::{finite, padded, series_color, style_axes, style_legend, tick, title_font};
 use super::table::{write_csv, Field};
 use super::{FigureError, FigureFiles};
 
@@ -225,13 +225,7 @@ fn draw_infeasibility(area: &Area, points: &[ConvergencePoint]) -> Result<(), Fi
             .label(name)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(180, 180, 180))
-        .label_font(note_font())
-        .draw()?;
+    style_legend(&mut chart.configure_series_labels()).draw()?;
     Ok(())
 }
 

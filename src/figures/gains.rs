@@ -8,7 +8,9 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::canvas::write_figure;
-use super::style::{finite, label_font, note_font, padded, series_color, tick, title_font};
+use super::style::{
+    finite, label_font, note_font, padded, series_color, style_legend, tick, title_font,
+};
 use super::table::{write_csv, Field};
 use super::{FigureError, FigureFiles};
 
@@ -108,13 +110,7 @@ pub fn gains(stem: &Path, bars: &[GainBar], paper_gain: f64) -> Result<FigureFil
             ))?
             .label(format!("paper: {paper:+.1} %"))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(180, 180, 180))
-            .label_font(note_font())
-            .draw()?;
+        style_legend(&mut chart.configure_series_labels()).draw()?;
         Ok(())
     })?;
     let header: Vec<String> = ["variant", "gain_percent", "converged"]

@@ -1,10 +1,11 @@
 //! The figures' shared look: fonts, the colours of the compared models, tick formatting, and
 //! the input checks every figure applies to its numbers.
 
-use plotters::chart::MeshStyle;
+use plotters::chart::{MeshStyle, SeriesLabelPosition, SeriesLabelStyle};
 use plotters::coord::ranged1d::Ranged;
+use plotters::coord::CoordTranslate;
 use plotters::prelude::DrawingBackend;
-use plotters::style::{IntoFont, RGBColor, TextStyle, TRANSPARENT};
+use plotters::style::{Color, IntoFont, RGBColor, TextStyle, TRANSPARENT, WHITE};
 
 use super::canvas::FONT;
 use super::FigureError;
@@ -56,6 +57,17 @@ pub(crate) fn style_axes<'m, 'a, 'b, X: Ranged, Y: Ranged, DB: DrawingBackend>(
         .axis_desc_style(label_font())
         .light_line_style(TRANSPARENT)
         .bold_line_style(RGBColor(225, 225, 225))
+}
+
+/// The legend box of every panel: upper right, on a translucent white ground, small text.
+pub(crate) fn style_legend<'m, 'a, 'b, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    labels: &'m mut SeriesLabelStyle<'a, 'b, DB, CT>,
+) -> &'m mut SeriesLabelStyle<'a, 'b, DB, CT> {
+    labels
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(180, 180, 180))
+        .label_font(note_font())
 }
 
 /// A tick label: up to 4 significant digits, no trailing zeros, scientific outside 1e-3..1e5.
