@@ -213,6 +213,12 @@ pub(crate) struct InertiaCorrection {
     jac_degenerate_iters: usize,
     /// After 3 such iterations δ_c is used from the start (IPOPT's `jac_degenerate`).
     jac_degenerate: bool,
+    /// Consecutive iterations whose trial with δ_w = 0 had the wrong inertia.
+    hess_degenerate_iters: usize,
+    /// After 3 such iterations the trials start from `κ_w⁻ δ_w_last` instead of δ_w = 0
+    /// (IPOPT's `hess_degenerate`): on a KKT matrix that is singular without δ_w the
+    /// unperturbed trial costs a factorization per iteration and always fails.
+    hess_degenerate: bool,
     /// The perturbations used in the last successful factorization.
     pub delta_w: f64,
     pub delta_c: f64,
@@ -265,9 +271,12 @@ impl InertiaCorrection {
         };
         let mut delta_w = if at_least > 0.0 {
             self.next_delta_w(at_least, s)
+        } else if self.hess_degenerate && self.delta_w_last > 0.0 {
+            self.next_delta_w(0.0, s)
         } else {
             0.0
         };
+        let tried_unperturbed = delta_w == 0.0;
         let mut used_delta_c = delta_c > 0.0;
         loop {
             if delta_w > s.max_hessian_perturbation {
@@ -296,6 +305,16 @@ impl InertiaCorrection {
                     }
                 }
                 Err(e) => return Err(CorrectionFailure::Linear(e)),
+            }
+        }
+        if tried_unperturbed {
+            if delta_w > 0.0 {
+                self.hess_degenerate_iters += 1;
+                if self.hess_degenerate_iters >= 3 {
+                    self.hess_degenerate = true;
+                }
+            } else {
+                self.hess_degenerate_iters = 0;
             }
         }
         self.record(delta_w, delta_c, used_delta_c);
@@ -571,5 +590,60 @@ mod tests {
         );
         // tᵀHn = 4.5, gᵀn = 2: margin = 4 + 2.5.
         assert!((m - 6.5).abs() < 1e-14, "margin = {m}");
+    }
+
+    /// `W = diag(1, 0)`, `J = [1, 0]`: the second variable has neither curvature nor
+    /// Jacobian coupling, so the matrix is singular for every δ_c when δ_w = 0. The first
+    /// three iterations try δ_w = 0 (and then δ_c) before the perturbed trial; from the fourth
+    /// on the trials start at `κ_w⁻ δ_w_last`, which succeeds at once: one factorization per
+    /// iteration instead of three, with δ_w decaying by `κ_w⁻` as before.
+    #[test]
+    fn unperturbed_trial_is_skipped_after_three_hessian_degenerate_iterations() {
+        let s = Settings::default();
+        let mut kkt = Kkt::new(2, 1, &[(0, 0), (1, 1)], &[(0, 0)], &s).unwrap();
+        let mut ic = InertiaCorrection::default();
+        let mut trials = Vec::new();
+        let mut delta_w = Vec::new();
+        for _ in 0..6 {
+            let before = kkt.factorizations;
+            ic.factorize(&mut kkt, &[1.0, 0.0], &[1.0], &[0.0, 0.0], 0.1, 0.0, &s)
+                .unwrap();
+            trials.push(kkt.factorizations - before);
+            delta_w.push(ic.delta_w);
+        }
+        assert_eq!(trials, [3, 3, 3, 1, 1, 1]);
+        assert_eq!(delta_w[0], s.first_hessian_perturbation);
+        for k in 1..6 {
+            let expected = s.perturb_dec_fact * delta_w[k - 1];
+            assert!(
+                (delta_w[k] - expected).abs() <= 1e-15 * expected,
+                "{delta_w:?}"
+            );
+        }
+    }
+
+    /// An iteration whose unperturbed matrix has the right inertia resets the count: with a
+    /// regular matrix (`W = I`) every third iteration, every singular iteration keeps trying
+    /// δ_w = 0 first (two or more factorizations), as IPOPT does for a Hessian that is not
+    /// degenerate.
+    #[test]
+    fn a_regular_iteration_resets_the_hessian_degeneracy_count() {
+        let s = Settings::default();
+        let mut kkt = Kkt::new(2, 1, &[(0, 0), (1, 1)], &[(0, 0)], &s).unwrap();
+        let mut ic = InertiaCorrection::default();
+        for iteration in 0..9 {
+            let regular = iteration % 3 == 2;
+            let hess = if regular { [1.0, 1.0] } else { [1.0, 0.0] };
+            let before = kkt.factorizations;
+            ic.factorize(&mut kkt, &hess, &[1.0], &[0.0, 0.0], 0.1, 0.0, &s)
+                .unwrap();
+            let trials = kkt.factorizations - before;
+            if regular {
+                assert_eq!((trials, ic.delta_w), (1, 0.0), "iteration {iteration}");
+            } else {
+                assert!(trials >= 2, "iteration {iteration}: {trials} trials");
+                assert!(ic.delta_w > 0.0);
+            }
+        }
     }
 }
