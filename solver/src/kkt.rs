@@ -217,7 +217,9 @@ pub(crate) struct InertiaCorrection {
     hess_degenerate_iters: usize,
     /// After 3 such iterations the trials start from `κ_w⁻ δ_w_last` instead of δ_w = 0
     /// (IPOPT's `hess_degenerate`): on a KKT matrix that is singular without δ_w the
-    /// unperturbed trial costs a factorization per iteration and always fails.
+    /// unperturbed trial costs a factorization per iteration and always fails. IPOPT
+    /// decides this only in its first iterations (until one succeeds unperturbed); here, as
+    /// for `jac_degenerate`, 3 consecutive such iterations at any time decide it, for good.
     hess_degenerate: bool,
     /// The perturbations used in the last successful factorization.
     pub delta_w: f64,
