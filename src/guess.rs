@@ -98,6 +98,13 @@ fn fitted_forces(
 /// The static guess: the initial state at every node (the spine coordinate at its lock values
 /// and ramped in between), velocities zero, forces balancing gravity, the spring at its
 /// configured value, accelerations from the dynamics.
+///
+/// The spine force `F_s` is the fitted holding force on every interval, the elastic ones
+/// included: the guess stays (as nearly as its contacts allow) at rest, so its accelerations
+/// agree with its zero velocities, and only the Hooke rows, linear in `F_s`, are off. Taking
+/// Hooke's force at the guessed spring instead leaves the spine unbalanced: on the sample
+/// setup the resting guess's spine then accelerates at up to 11 m/s^2 (0.2 m/s^2 held), and
+/// the hybrid run needs 287 iterations instead of 162 (same optimum; `spinejump bench`).
 pub fn static_guess(jump: &Jump) -> Vec<f64> {
     let sch = &jump.schedule;
     let p = &jump.posture;
@@ -309,7 +316,8 @@ fn follow_feet(jump: &Jump, q_body: &[Vec<f64>]) -> Vec<[f64; 4]> {
 }
 
 /// Forces (fitted to the motion if `moving`, else balancing gravity at rest, times `scale`),
-/// spring forces, accelerations from the dynamics, takeoff velocity: the decision vector.
+/// spine forces (Hooke's law on the elastic intervals if `moving`, else the fitted holding
+/// force), accelerations from the dynamics, takeoff velocity: the decision vector.
 fn finish(
     jump: &Jump,
     q_body: Vec<Vec<f64>>,
@@ -357,7 +365,8 @@ fn finish(
         for v in f.iter_mut() {
             *v *= scale;
         }
-        if let (Some(s), Some(sp)) = (jump.spine, spring) {
+        // A moving guess takes the spring's own force; the static one keeps its holding force.
+        if let (Some(s), Some(sp), true) = (jump.spine, spring, moving) {
             if sch.spring_interval(k) {
                 fs = sp[0] * (sp[1] - q_body[k][s.coordinate]);
             }
@@ -387,4 +396,34 @@ fn finish(
     t.vx = c[2].max(v_min);
     t.vz = c[3].max(v_min);
     jump.encode(&t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::RunConfig;
+
+    /// On the elastic intervals the static guess holds the spine: its spine accelerations stay
+    /// small (Hooke's force at the guessed spring would push the halves apart at up to
+    /// 11 m/s^2 on the sample setup).
+    #[test]
+    fn static_guess_holds_the_spine_on_elastic_intervals() {
+        let config = RunConfig {
+            model: "hybrid".into(),
+            ..RunConfig::default()
+        };
+        let jump = Jump::build(&config).unwrap();
+        let spine = jump.spine.unwrap().coordinate;
+        let x = static_guess(&jump);
+        let sch = &jump.schedule;
+        assert!(sch.release < sch.lock);
+        let worst = (sch.release..sch.lock)
+            .flat_map(|k| {
+                let iv = &jump.layout.intervals[k];
+                [iv.qdd_start[spine], iv.qdd_end[spine]]
+            })
+            .map(|i| x[i].abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1.0, "spine acceleration {worst} m/s^2");
+    }
 }
