@@ -111,7 +111,6 @@ impl Jump {
 
     /// Energetics and audit of a trajectory.
     pub fn energetics(&self, t: &Trajectory) -> Energetics {
-        let ts = self.schedule.time_step;
         let spring = self.spring_values(t);
         let n_int = t.forces.len();
         let mut torques = Vec::with_capacity(n_int);
@@ -134,6 +133,8 @@ impl Jump {
                 ],
             );
             let tau: [f64; 4] = std::array::from_fn(|j| tau[j]);
+            // The interval's own step (the free-times variant stretches the phases).
+            let ts = t.time[k + 1] - t.time[k];
             let qd: [f64; 4] = std::array::from_fn(|j| (t.q_legs[k + 1][j] - t.q_legs[k][j]) / ts);
             for j in 0..4 {
                 let w = tau[j] * qd[j] * ts;

@@ -108,6 +108,7 @@ pub struct Summary {
     pub violations: std::collections::BTreeMap<String, f64>,
     pub unchecked: Vec<String>,
     pub energy_audit: serde_json::Value,
+    /// `[T0, T1, T2, T3, T4]` (s) of the returned solution (its own T3, T4 under free-times).
     pub schedule: [f64; 5],
     pub time_step: f64,
     pub n_variables: usize,
@@ -173,7 +174,7 @@ pub fn summary(
             .collect(),
         unchecked: check.unchecked.clone(),
         energy_audit: serde_json::to_value(e.audit).unwrap_or_default(),
-        schedule: jump.config.schedule.times,
+        schedule: jump.event_times(&r.solution.x),
         time_step: jump.config.schedule.time_step,
         n_variables: jump.nlp.num_variables(),
         n_constraints: jump.nlp.num_constraints(),

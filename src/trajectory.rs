@@ -8,7 +8,7 @@ use generated::blocks;
 /// States per node, inputs per interval (SI units, radians).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
-    /// Node times (s), `N + 1` of them.
+    /// Node times (s), `N + 1` of them (the decision vector's own under the free-times variant).
     pub time: Vec<f64>,
     /// `Q_k`, `Qd_k`, `q_k` per node.
     pub q_body: Vec<Vec<f64>>,
@@ -41,9 +41,7 @@ impl Jump {
         let l = &self.layout;
         let pick = |v: &[usize]| v.iter().map(|&i| x[i]).collect::<Vec<f64>>();
         Trajectory {
-            time: (0..self.schedule.n_nodes())
-                .map(|k| self.schedule.time(k))
-                .collect(),
+            time: self.node_times(x),
             q_body: l.nodes.iter().map(|n| pick(&n.q_body)).collect(),
             qd_body: l.nodes.iter().map(|n| pick(&n.qd_body)).collect(),
             q_legs: l.nodes.iter().map(|n| n.q_legs.map(|i| x[i])).collect(),

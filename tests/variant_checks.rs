@@ -246,6 +246,16 @@ fn free_times_rigid_control_solves_and_checks() {
         .iter()
         .all(|h| (0.01 - 1e-9..=0.03 + 1e-9).contains(h)));
     assert!(o.summary.d > 4.0, "D = {}", o.summary.d);
+    // The outputs carry the solution's own grid: node times, event times, joint speeds.
+    let time = &o.trajectory.time;
+    assert_eq!(time.len(), steps.len() + 1);
+    for (k, h) in steps.iter().enumerate() {
+        assert!((time[k + 1] - time[k] - h).abs() < 1e-12, "node {k}");
+    }
+    assert_eq!(o.summary.schedule, t);
+    let k = o.jump.schedule.release; // an interval of a stretched phase
+    let speed = (o.trajectory.q_legs[k + 1][0] - o.trajectory.q_legs[k][0]) / steps[k];
+    assert!((o.energetics.joint_speeds[k][0] - speed).abs() < 1e-9);
 }
 
 /// The checker catches a trajectory whose phases disagree on their time step.
