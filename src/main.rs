@@ -370,7 +370,10 @@ fn bench(args: BenchArgs) -> Result<(), Box<dyn std::error::Error>> {
     print!("{report}");
     if args.sweep_point {
         let b = spinejump::bench::measure_sweep_point(&c, args.repeat.max(1), args.vs_ipopt)?;
-        print!("\n{}", spinejump::bench::format_sweep_point(&b, args.repeat.max(1)));
+        print!(
+            "\n{}",
+            spinejump::bench::format_sweep_point(&b, args.repeat.max(1))
+        );
     }
     if args.warm_recipes {
         let rows = spinejump::bench::measure_warm_recipes(&c)?;

@@ -399,5 +399,8 @@ fn random_sparse_kkt_matrices_match_dense_eigenvalues() {
             }
         }
     }
-    assert!(checked >= 60, "only {checked} of 120 matrices were resolved");
+    assert!(
+        checked >= 60,
+        "only {checked} of 120 matrices were resolved"
+    );
 }
