@@ -3,6 +3,9 @@
 //! negative curvature along the constraints get a δ_w large enough to turn the step
 //! downhill and end at the local minimum on the side of the start.
 
+#[path = "common/lbfgs.rs"]
+mod lbfgs;
+
 use solver::collection::dual::Dual;
 use solver::collection::optimal_control::Pendulum;
 use solver::collection::{hock_schittkowski, DenseProblem};
@@ -184,22 +187,5 @@ fn invalid_tolerance_is_rejected() {
 /// The curvature test multiplies with the L-BFGS block too (the Hessian the KKT matrix holds).
 #[test]
 fn limited_memory_hessian_solves_with_the_option() {
-    let solver = Solver::new(Settings {
-        hessian_approximation: solver::HessianApproximation::LimitedMemory { history: 6 },
-        ..inertia_free()
-    })
-    .unwrap();
-    for name in ["HS006", "HS021", "HS035", "HS071", "HS076", "HS118"] {
-        let p = hock_schittkowski::by_name(name).unwrap();
-        let sol = solver.solve(&p, None);
-        let err = (sol.objective - p.optimum).abs() / p.optimum.abs().max(1.0);
-        assert!(
-            sol.status.is_success() && err <= 1e-6,
-            "{name}: {:?} f = {} after {} ({})",
-            sol.status,
-            sol.objective,
-            sol.stats.iterations,
-            sol.message
-        );
-    }
+    lbfgs::selection_reaches_the_optima(inertia_free());
 }
