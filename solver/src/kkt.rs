@@ -34,6 +34,11 @@ pub(crate) struct Kkt {
     /// (1-based), or of every factorization (the last one stays), to `path`.
     dump: Option<(std::path::PathBuf, Option<usize>)>,
     factorizations: usize,
+    /// Inertia of the last successful factorization.
+    inertia: Option<Inertia>,
+    /// Times the factorization was redone more accurately because refinement could not make a
+    /// solve accurate ([`LinearSolver::increase_quality`]).
+    pub quality_increases: usize,
 }
 
 /// Parses `SPINEJUMP_DUMP_KKT` (see [`Kkt::dump`]).
@@ -91,6 +96,8 @@ impl Kkt {
             pattern,
             dump: dump_request(),
             factorizations: 0,
+            inertia: None,
+            quality_increases: 0,
         })
     }
 
@@ -136,15 +143,38 @@ impl Kkt {
         let t = Instant::now();
         let result = self.solver.factorize(&self.values);
         self.factor_time += t.elapsed();
+        self.inertia = result.as_ref().ok().copied();
         result
     }
 
     /// Solves with the last factorization and iterative refinement against the factored
     /// matrix. Returns the final relative residual `‖b − K x‖∞ / (‖K‖ ‖x‖∞ + ‖b‖∞)`;
     /// `Err(Singular)` when it stays above 1e-5 (the factorization is too inaccurate).
+    ///
+    /// When refinement cannot bring the residual below `residual_ratio_max`, the matrix is
+    /// factorized once more with a larger pivot threshold and solved again, as IPOPT does
+    /// (`IncreaseQuality`); the threshold stays raised for later factorizations. Should the
+    /// more accurate factorization report another inertia, the solve fails (`Singular`), so
+    /// that the inertia correction decides again.
     pub fn solve(&mut self, rhs: &[f64], sol: &mut [f64]) -> Result<f64, LinearSolverError> {
         let t = Instant::now();
-        let result = self.solve_refined(rhs, sol);
+        let mut result = self.solve_refined(rhs, sol);
+        let inaccurate = match result {
+            Ok(ratio) => ratio > self.residual_ratio_max,
+            Err(LinearSolverError::Singular) => true,
+            Err(_) => false,
+        };
+        if inaccurate && self.inertia.is_some() && self.solver.increase_quality() {
+            self.quality_increases += 1;
+            self.factorizations += 1;
+            let before = self.inertia;
+            result = match self.solver.factorize(&self.values) {
+                Ok(inertia) if Some(inertia) == before => self.solve_refined(rhs, sol),
+                Ok(_) => Err(LinearSolverError::Singular),
+                Err(e) => Err(e),
+            };
+            self.inertia = result.as_ref().ok().and(before);
+        }
         self.factor_time += t.elapsed();
         result
     }
@@ -501,6 +531,34 @@ mod tests {
         assert!(((-1.0 + dw) * sol[1] - 2.0).abs() < 1e-10);
         assert!((sol[0] - dc * sol[2] - 3.0).abs() < 1e-10);
     }
+    /// A solve that refinement cannot make accurate enough refactorizes with a larger pivot
+    /// threshold and solves again. `[[ε, b], [b, −δ_c]]` with ε = 1.2e-7 |b|: the default
+    /// threshold 1e-8 takes ε as a 1×1 pivot; no refinement and an unreachable
+    /// `residual_ratio_max` make every solve ask for more quality, until the threshold is
+    /// at its maximum (three raises), after which solves are returned as they are.
+    #[test]
+    fn inaccurate_solves_raise_the_pivot_threshold() {
+        let s = Settings {
+            min_refinement_steps: 0,
+            max_refinement_steps: 0,
+            residual_ratio_max: 1e-300,
+            ..Settings::default()
+        };
+        let mut kkt = Kkt::new(1, 1, &[(0, 0)], &[(0, 0)], &s).unwrap();
+        let (eps, b, dc) = (1.234_567e-7, 0.987_654_321, 1.111_111);
+        let inertia = kkt.factorize(&[eps], &[b], &[0.0], 0.0, dc).unwrap();
+        assert_eq!((inertia.positive, inertia.negative), (1, 1));
+        let rhs = [1.0, 2.0];
+        let mut sol = [0.0; 2];
+        for expected in [1, 2, 3, 3] {
+            let ratio = kkt.solve(&rhs, &mut sol).unwrap();
+            assert_eq!(kkt.quality_increases, expected);
+            assert!(ratio < 1e-15, "ratio {ratio:e} after {expected} raises");
+            assert!((eps * sol[0] + b * sol[1] - 1.0).abs() < 1e-12);
+            assert!((b * sol[0] - dc * sol[1] - 2.0).abs() < 1e-12);
+        }
+    }
+
     /// The same matrices through the inertia-free driver. With `J = [0, 1]` the negative
     /// curvature of `W = diag(1, −1)` is in the range of `Jᵀ`, the tangential step sees only
     /// the positive curvature and δ_w = 0 passes. With `J = [1, 0]` it lies in the null space;

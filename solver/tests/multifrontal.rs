@@ -188,6 +188,54 @@ fn zero_diagonal_leaf_fronts_are_delayed_or_paired() {
     assert!(res < 1e-12, "residual {res:e}");
 }
 
+/// The default threshold 1e-8 accepts a pivot 1e-7 times its column's largest entry, whose
+/// factor has entries of 1e7 and solves correspondingly inaccurate; each
+/// `increase_quality` raises the threshold (`u^{3/4}`) up to `max_threshold`, where the same
+/// matrix takes a 2×2 pivot and solves to rounding error.
+#[test]
+fn increasing_quality_raises_the_threshold_until_the_tiny_pivot_is_refused() {
+    let (pattern, values) = assemble(
+        2,
+        &[
+            (0, 0, 1.234_567e-7),
+            (0, 1, 0.987_654_321),
+            (1, 1, 1.111_111),
+        ],
+    );
+    let mut mf = Multifrontal::new(KktOrdering::Natural);
+    assert_eq!(mf.threshold(), 1e-8);
+    mf.analyze(&pattern).unwrap();
+    let expected = Inertia {
+        positive: 1,
+        negative: 1,
+        zero: 0,
+    };
+    assert_eq!(mf.factorize(&values).unwrap(), expected);
+    assert_eq!(mf.two_by_two_pivots(), 0, "the tiny pivot passes u = 1e-8");
+    let loose = solve_residual(&mut mf, &pattern, &values);
+    let mut raised = Vec::new();
+    while mf.increase_quality() {
+        raised.push(mf.threshold());
+    }
+    assert_eq!(
+        raised.len(),
+        3,
+        "1e-8 -> 1e-6 -> 3.2e-5 -> 1e-4: {raised:?}"
+    );
+    assert!((raised[0] - 1e-6).abs() < 1e-18);
+    assert_eq!(
+        *raised.last().unwrap(),
+        MultifrontalParams::default().max_threshold
+    );
+    assert_eq!(mf.factorize(&values).unwrap(), expected);
+    assert_eq!(mf.two_by_two_pivots(), 1, "u = 1e-4 refuses the tiny pivot");
+    let strict = solve_residual(&mut mf, &pattern, &values);
+    assert!(
+        strict < 1e-15 && loose > 100.0 * strict,
+        "{loose:e} -> {strict:e}"
+    );
+}
+
 /// A chain whose leaf supernode is a single zero diagonal entry: it must be delayed to the
 /// parent (it has no fully summed partner in its own front).
 #[test]
@@ -310,23 +358,48 @@ fn kkt_with_empty_rows_and_flat_directions_next_to_huge_entries() {
             triplets.push((n + r, n + r, -dc));
         }
         let (pattern, values) = assemble(n + m, &triplets);
-        for ordering in [KktOrdering::Amd, KktOrdering::Natural] {
-            for kind in [
-                LinearSolverKind::Multifrontal,
-                LinearSolverKind::MultifrontalUnscaled,
-            ] {
-                let mut solver = kind.build(ordering);
-                solver.analyze(&pattern).unwrap();
-                assert_eq!(
-                    solver.factorize(&values).unwrap(),
-                    Inertia {
-                        positive: n,
-                        negative: m,
-                        zero: 0
-                    },
-                    "trial {trial} {kind:?} {ordering:?}"
-                );
-            }
+        // With the AMD ordering (the default) both kinds read it at the default threshold
+        // 1e-8; in the natural order, where zero-diagonal pivots meet the huge entries in the
+        // same fronts, the threshold must be MA57's 0.01 (measured: equilibrated, every
+        // threshold from 1e-8 to 1e-3 misreads trial 1; unequilibrated, 1e-8 misreads
+        // trial 0) -- one reason the interior-point method raises the threshold when its
+        // solves stay inaccurate.
+        let strict = MultifrontalParams {
+            threshold: 0.01,
+            ..Default::default()
+        };
+        let solvers: [(&str, Box<dyn LinearSolver>); 4] = [
+            (
+                "default AMD",
+                LinearSolverKind::Multifrontal.build(KktOrdering::Amd),
+            ),
+            (
+                "unscaled AMD",
+                LinearSolverKind::MultifrontalUnscaled.build(KktOrdering::Amd),
+            ),
+            (
+                "u=0.01 natural",
+                Box::new(Scaled::new(
+                    Multifrontal::with_params(KktOrdering::Natural, strict),
+                    10,
+                )),
+            ),
+            (
+                "unscaled u=0.01 natural",
+                Box::new(Multifrontal::with_params(KktOrdering::Natural, strict)),
+            ),
+        ];
+        for (name, mut solver) in solvers {
+            solver.analyze(&pattern).unwrap();
+            assert_eq!(
+                solver.factorize(&values).unwrap(),
+                Inertia {
+                    positive: n,
+                    negative: m,
+                    zero: 0
+                },
+                "trial {trial} {name}"
+            );
         }
     }
 }

@@ -123,13 +123,20 @@ pub trait LinearSolver {
     fn factorize(&mut self, values: &[f64]) -> Result<Inertia, LinearSolverError>;
     /// Solves `A x = rhs` in place with the last successful factorization.
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError>;
+    /// Makes the next factorizations more accurate at some cost in speed (a larger pivot
+    /// threshold); `false` when there is nothing left to increase. Called when solves with
+    /// the factor stay inaccurate after iterative refinement (IPOPT's `IncreaseQuality`).
+    fn increase_quality(&mut self) -> bool {
+        false
+    }
 }
 
 /// Which [`LinearSolver`] factorizes the KKT matrix.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LinearSolverKind {
     /// The project's multifrontal LDLᵀ with threshold 1×1/2×2 pivoting and delayed pivots
-    /// ([`Multifrontal`], threshold `u = 0.01`) on the Ruiz-equilibrated matrix ([`Scaled`]).
+    /// ([`Multifrontal`], threshold `u = 1e-8` raised up to `1e-4` when solves are
+    /// inaccurate) on the Ruiz-equilibrated matrix ([`Scaled`]).
     /// Reads the inertia of nearly singular, badly scaled KKT matrices correctly.
     #[default]
     Multifrontal,

@@ -51,13 +51,24 @@ const DENSE_PRODUCT_MIN: usize = 1 << 20;
 /// Bunch–Kaufman's α = (1 + √17)/8, minimizing the element growth bound.
 const BK_ALPHA: f64 = 0.640_388_203_202_208;
 
+/// Rows whose diagonal is below this fraction of their largest off-diagonal entry count as
+/// weak for the pairing of the AMD ordering (MA57's default pivot threshold).
+const WEAK_DIAGONAL: f64 = 0.01;
+
 /// Tuning of [`Multifrontal`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MultifrontalParams {
     /// Pivot threshold `u` in (0, 0.5]: a pivot is accepted when it is at least `u` times the
-    /// largest other entry of its column (MA57's `CNTL(1)`, whose default 0.01 this is).
-    /// Larger values are more stable (entries of `L` bounded by `1/u`) but delay more pivots.
+    /// largest other entry of its column (MA57's `CNTL(1)`). Larger values are more stable
+    /// (entries of `L` bounded by `1/u`) but delay more pivots. The default `1e-8` is
+    /// IPOPT's `ma57_pivtol`: the interior-point method refines every solve and raises the
+    /// threshold (see `max_threshold`) only when refinement cannot make a solve accurate. On
+    /// the jump's KKT matrices it delays ~100 pivots per factorization where `u = 0.01`
+    /// delays ~2 000, and factorizes 2–3× faster.
     pub threshold: f64,
+    /// Largest threshold [`LinearSolver::increase_quality`] raises `threshold` to
+    /// (`u ← u^{3/4}` per call; IPOPT's `ma57_pivtolmax`, `1e-4`).
+    pub max_threshold: f64,
     /// With the AMD ordering: order the compressed graph in which every row with a weak
     /// diagonal is paired with a neighbour (see `pairing.rs`), computed from the values of
     /// the first factorization after `analyze`. Cuts the delayed pivots of KKT matrices.
@@ -67,7 +78,8 @@ pub struct MultifrontalParams {
 impl Default for MultifrontalParams {
     fn default() -> Self {
         MultifrontalParams {
-            threshold: 0.01,
+            threshold: 1e-8,
+            max_threshold: 1e-4,
             pair_weak_diagonals: true,
         }
     }
@@ -159,17 +171,23 @@ impl Multifrontal {
         Multifrontal::with_params(ordering, MultifrontalParams::default())
     }
 
-    /// A factorization with the given ordering and parameters; a threshold outside
-    /// (0, 0.5] is clamped into it.
+    /// A factorization with the given ordering and parameters; thresholds outside
+    /// (0, 0.5] are clamped into it, and `max_threshold` to at least `threshold`.
     pub fn with_params(ordering: crate::KktOrdering, params: MultifrontalParams) -> Multifrontal {
-        let threshold = if params.threshold.is_nan() {
-            MultifrontalParams::default().threshold
-        } else {
-            params.threshold.clamp(f64::MIN_POSITIVE, 0.5)
+        let clamp = |u: f64, default: f64| {
+            if u.is_nan() {
+                default
+            } else {
+                u.clamp(f64::MIN_POSITIVE, 0.5)
+            }
         };
+        let defaults = MultifrontalParams::default();
+        let threshold = clamp(params.threshold, defaults.threshold);
+        let max_threshold = clamp(params.max_threshold, defaults.max_threshold).max(threshold);
         Multifrontal {
             params: MultifrontalParams {
                 threshold,
+                max_threshold,
                 ..params
             },
             ordering,
@@ -190,6 +208,11 @@ impl Multifrontal {
     pub fn largest_front(&self) -> (usize, usize) {
         let max = self.numeric.nodes.iter().map(|f| f.rows.len()).max();
         (max.unwrap_or(0), self.numeric.nodes.len())
+    }
+
+    /// The pivot threshold the next factorization uses.
+    pub fn threshold(&self) -> f64 {
+        self.params.threshold
     }
 
     /// Number of 2×2 pivots in the last factorization.
@@ -229,7 +252,7 @@ impl LinearSolver for Multifrontal {
             if values.iter().any(|v| !v.is_finite()) {
                 return Err(LinearSolverError::Singular);
             }
-            let fwd = paired_amd_order(pattern, values, self.params.threshold)
+            let fwd = paired_amd_order(pattern, values, WEAK_DIAGONAL)
                 .map_err(LinearSolverError::Analysis)?;
             // The paired order should always give a consistent assembly tree; should faer's
             // symbolic analysis disagree, plain AMD is used instead.
@@ -278,6 +301,15 @@ impl LinearSolver for Multifrontal {
         }
         self.numeric.solve(sym, rhs);
         Ok(())
+    }
+
+    fn increase_quality(&mut self) -> bool {
+        let p = &mut self.params;
+        if p.threshold >= p.max_threshold {
+            return false;
+        }
+        p.threshold = p.threshold.powf(0.75).min(p.max_threshold);
+        true
     }
 }
 

@@ -107,6 +107,10 @@ impl<S: LinearSolver> LinearSolver for Scaled<S> {
         self.inner.factorize(&self.scaled)
     }
 
+    fn increase_quality(&mut self) -> bool {
+        self.inner.increase_quality()
+    }
+
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
         if rhs.len() != self.d.len() {
             return Err(LinearSolverError::Usage {
