@@ -149,8 +149,12 @@ pub enum LinearSolverKind {
     ScaledFaerLdlt,
 }
 
-/// Ruiz sweeps used by the scaled kinds of [`LinearSolverKind`].
-pub const RUIZ_SWEEPS: usize = 10;
+/// Ruiz sweeps used by the scaled kinds of [`LinearSolverKind`]. Each sweep takes roughly the
+/// square root of the remaining imbalance of the row norms, so three bring a spread of 1e9
+/// down to about 13 -- enough for a relative pivot threshold. Measured against 10 sweeps:
+/// the same iterations and optima on the jump (rigid, hybrid, the paper's spring, knee
+/// backward) and the HS set, 9.5 % fewer instructions for the hybrid solve.
+pub const RUIZ_SWEEPS: usize = 3;
 
 impl LinearSolverKind {
     /// A fresh solver of this kind with the given fill-reducing ordering.

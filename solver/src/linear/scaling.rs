@@ -18,14 +18,27 @@ pub fn ruiz_scaling(pattern: &SymmetricPattern, values: &[f64], sweeps: usize) -
     let n = pattern.dim;
     let mut d = vec![1.0; n];
     let mut row_max = vec![0.0f64; n];
+    // |d_i a_ij d_j| = d_i |a_ij| d_j exactly (rounding is symmetric in sign), and the row
+    // maxima of column j's own rows can be gathered in a register: entries of later columns
+    // reach row j only through their row index.
+    let magnitude: Vec<f64> = values.iter().map(|v| v.abs()).collect();
     for _ in 0..sweeps {
         row_max.iter_mut().for_each(|r| *r = 0.0);
         for j in 0..n {
-            for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
-                let i = pattern.row_idx[k];
-                let a = (d[i] * values[k] * d[j]).abs();
-                row_max[i] = row_max[i].max(a);
-                row_max[j] = row_max[j].max(a);
+            let dj = d[j];
+            let mut col_max = 0.0f64;
+            let range = pattern.col_ptr[j]..pattern.col_ptr[j + 1];
+            for (&i, &m) in pattern.row_idx[range.clone()].iter().zip(&magnitude[range]) {
+                let a = d[i] * m * dj;
+                if a > row_max[i] {
+                    row_max[i] = a;
+                }
+                if a > col_max {
+                    col_max = a;
+                }
+            }
+            if col_max > row_max[j] {
+                row_max[j] = col_max;
             }
         }
         let mut converged = true;
@@ -56,8 +69,8 @@ pub struct Scaled<S> {
 }
 
 impl<S: LinearSolver> Scaled<S> {
-    /// Wraps `inner`, equilibrating with at most `sweeps` Ruiz passes (10 is plenty: each
-    /// pass takes the square root of the remaining imbalance).
+    /// Wraps `inner`, equilibrating with at most `sweeps` Ruiz passes (each pass takes the
+    /// square root of the remaining imbalance; [`super::RUIZ_SWEEPS`] is the default).
     pub fn new(inner: S, sweeps: usize) -> Scaled<S> {
         Scaled {
             inner,
