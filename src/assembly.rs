@@ -64,6 +64,14 @@ struct BilinearTerm {
     hess: usize,
 }
 
+/// `coef * ln(x[var])` added to the objective; `hess` is the slot of `(var, var)`.
+#[derive(Debug, Clone, Copy)]
+struct LogTerm {
+    var: usize,
+    coef: f64,
+    hess: usize,
+}
+
 /// A row's bounds and the family it belongs to (for reports).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RowInfo {
@@ -83,6 +91,7 @@ pub struct NlpBuilder {
     pending_functions: Vec<(usize, Vec<Arg>, Vec<Option<(usize, f64)>>)>,
     pending_linear: Vec<(usize, usize, f64)>,
     pending_bilinear: Vec<(Option<usize>, usize, usize, f64)>,
+    pending_log: Vec<(usize, f64)>,
 }
 
 impl NlpBuilder {
@@ -98,6 +107,7 @@ impl NlpBuilder {
             pending_functions: Vec::new(),
             pending_linear: Vec::new(),
             pending_bilinear: Vec::new(),
+            pending_log: Vec::new(),
         }
     }
 
@@ -171,6 +181,12 @@ impl NlpBuilder {
         self.pending_bilinear.push((None, a, b, coef));
     }
 
+    /// Add `coef * ln(x[var])` to the objective (minimized). The variable's lower bound must
+    /// be positive: the solver's iterates stay strictly inside it.
+    pub fn objective_log(&mut self, var: usize, coef: f64) {
+        self.pending_log.push((var, coef));
+    }
+
     /// Fix the sparsity and produce the NLP.
     pub fn finish(self) -> Nlp {
         let mut jac = SlotMap::default();
@@ -235,6 +251,15 @@ impl NlpBuilder {
                 }
             })
             .collect();
+        let log = self
+            .pending_log
+            .into_iter()
+            .map(|(var, coef)| LogTerm {
+                var,
+                coef,
+                hess: hess.slot(var, var),
+            })
+            .collect();
         let max_args = functions.iter().map(|f| f.args.len()).max().unwrap_or(0);
         let max_out = functions
             .iter()
@@ -254,6 +279,7 @@ impl NlpBuilder {
             functions,
             linear,
             bilinear,
+            log,
             jac_structure: jac.pairs,
             hess_structure: hess.pairs,
             max_args,
@@ -290,6 +316,7 @@ pub struct Nlp {
     functions: Vec<FunctionTerm>,
     linear: Vec<LinearTerm>,
     bilinear: Vec<BilinearTerm>,
+    log: Vec<LogTerm>,
     jac_structure: Vec<(usize, usize)>,
     hess_structure: Vec<(usize, usize)>,
     max_args: usize,
@@ -364,7 +391,8 @@ impl Problem for Nlp {
             .iter()
             .filter(|t| t.row.is_none())
             .map(|t| t.coef * x[t.a] * x[t.b])
-            .sum();
+            .sum::<f64>()
+            + self.log.iter().map(|t| t.coef * x[t.var].ln()).sum::<f64>();
         if f.is_finite() {
             Ok(f)
         } else {
@@ -377,6 +405,9 @@ impl Problem for Nlp {
         for t in self.bilinear.iter().filter(|t| t.row.is_none()) {
             grad[t.a] += t.coef * x[t.b];
             grad[t.b] += t.coef * x[t.a];
+        }
+        for t in &self.log {
+            grad[t.var] += t.coef / x[t.var];
         }
         Self::check_finite(grad, "objective gradient")
     }
@@ -488,6 +519,9 @@ impl Problem for Nlp {
             };
             let factor = if t.a == t.b { 2.0 } else { 1.0 };
             values[t.hess] += factor * w * t.coef;
+        }
+        for t in &self.log {
+            values[t.hess] -= sigma * t.coef / (x[t.var] * x[t.var]);
         }
         Self::check_finite(values, "Lagrangian Hessian")
     }

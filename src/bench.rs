@@ -22,7 +22,8 @@ pub struct Timing {
     /// Time in the KKT factorization and solves (`NaN` where the solver does not report it,
     /// as IPOPT's adapter).
     pub factorization: f64,
-    /// Objective at the returned point (`-v_cx v_cz`, m^2/s^2).
+    /// The paper's objective at the returned point, `-v_cx v_cz` (m^2/s^2), whatever form
+    /// ([`crate::config::ObjectiveForm`]) the solver minimized.
     pub objective: f64,
     /// Jump distance at the returned point (m).
     pub distance: f64,
@@ -62,7 +63,7 @@ fn time(jump: &Jump, repeat: usize, solve: impl Fn() -> Solution) -> Timing {
         wall: median(wall),
         evaluation: median(eval),
         factorization: median(fact),
-        objective: s.objective,
+        objective: -s.x[jump.layout.vx] * s.x[jump.layout.vz],
         distance: jump.distance(&s.x),
     }
 }

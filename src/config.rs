@@ -198,6 +198,25 @@ impl Default for GuessConfig {
     }
 }
 
+/// The form in which the objective `J = v_cx v_cz` (maximized) is handed to the solver. Both
+/// forms have the same local maximizers and KKT points (`ln` is increasing and `v_cx, v_cz >=
+/// v_min > 0`); the reported figures (`D`, `J`) are the same, only the solver's objective value
+/// and its path differ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ObjectiveForm {
+    /// Minimize `-(ln v_cx + ln v_cz)`. At the static guess (`v_cx = v_cz = v_min`) the
+    /// product's gradient is `v_min` small and its Hessian indefinite (a saddle), so the first
+    /// barrier subproblems are solved at the saddle and μ collapses before the jump starts;
+    /// the logarithm's gradient there is `1 / v_min` and its Hessian positive definite.
+    /// Measured from the static guess (`spinejump bench`): hybrid 85 against 162
+    /// iterations, rigid 70 against 69, same optima (README).
+    #[default]
+    Log,
+    /// Minimize `-v_cx v_cz`, the paper's `J` as written.
+    Product,
+}
+
 /// The solver settings a run exposes (the rest keep the solver's defaults).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -215,6 +234,9 @@ pub struct SolverConfig {
     /// setup: hybrid 117 against 287 iterations, the paper's fixed spring 323 against 197
     /// (solver/README.md).
     pub inertia_free: bool,
+    /// The objective's form for the solver: `"log"` (`-(ln v_cx + ln v_cz)`) or `"product"`
+    /// (`-v_cx v_cz`); same maximizers ([`ObjectiveForm`]). Default `"log"`.
+    pub objective: ObjectiveForm,
 }
 
 impl Default for SolverConfig {
@@ -225,6 +247,7 @@ impl Default for SolverConfig {
             max_wall_time: 60.0,
             print_level: 0,
             inertia_free: false,
+            objective: ObjectiveForm::Log,
         }
     }
 }

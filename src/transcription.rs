@@ -891,8 +891,16 @@ impl Jump {
         let r = b.row("takeoff", 0.0, 0.0);
         b.bilinear(r, last.qd_body[th], layout.vz, 1.0);
         b.linear(r, last.q_body[th], self.gravity);
-        // Objective: maximize v_cx v_cz.
-        b.objective_bilinear(layout.vx, layout.vz, -1.0);
+        // Objective: maximize v_cx v_cz (or, with the same maximizers, ln v_cx + ln v_cz).
+        match self.config.solver.objective {
+            crate::config::ObjectiveForm::Product => {
+                b.objective_bilinear(layout.vx, layout.vz, -1.0)
+            }
+            crate::config::ObjectiveForm::Log => {
+                b.objective_log(layout.vx, -1.0);
+                b.objective_log(layout.vz, -1.0);
+            }
+        }
         Ok((layout, b.finish()))
     }
 }
@@ -1191,6 +1199,62 @@ mod tests {
         }
         // The double's own Hessian is a finite difference too: a mapping error would be O(1).
         assert!(worst < 1e-2, "Hessian mismatch {worst}");
+    }
+
+    /// Both objective forms: the value (`-(ln v_cx + ln v_cz)` or `-v_cx v_cz`), the gradient
+    /// and the Hessian against central differences, and nothing but `v_cx`, `v_cz` involved.
+    #[test]
+    fn objective_forms_value_and_derivatives() {
+        use crate::config::ObjectiveForm;
+        for form in [ObjectiveForm::Log, ObjectiveForm::Product] {
+            let mut c = RunConfig::default();
+            c.solver.objective = form;
+            let j = Jump::build_with_model(&c, RefModel::new(Body::Rigid)).unwrap();
+            let nlp = &j.nlp;
+            let (n, m) = (nlp.num_variables(), nlp.num_constraints());
+            let (vx, vz) = (j.layout.vx, j.layout.vz);
+            let mut x = crate::guess::static_guess(&j);
+            x[vx] = 2.0;
+            x[vz] = 3.0;
+            let expect = match form {
+                ObjectiveForm::Log => -(2f64.ln() + 3f64.ln()),
+                ObjectiveForm::Product => -6.0,
+            };
+            assert!(
+                (nlp.objective(&x).unwrap() - expect).abs() < 1e-12,
+                "{form:?}"
+            );
+            let grad = |x: &[f64]| {
+                let mut g = vec![0.0; n];
+                nlp.gradient(x, &mut g).unwrap();
+                g
+            };
+            let g = grad(&x);
+            assert!((0..n).all(|i| i == vx || i == vz || g[i] == 0.0));
+            let hs = nlp.hessian_structure();
+            let mut hv = vec![0.0; hs.len()];
+            nlp.hessian_values(&x, 1.0, &vec![0.0; m], &mut hv).unwrap();
+            let entry = |a: usize, b: usize| -> f64 {
+                hs.iter()
+                    .zip(&hv)
+                    .filter(|(&(r, c), _)| (r, c) == (a.max(b), a.min(b)))
+                    .map(|(_, v)| v)
+                    .sum()
+            };
+            let h = 1e-5;
+            for a in [vx, vz] {
+                let (mut xp, mut xm) = (x.clone(), x.clone());
+                xp[a] += h;
+                xm[a] -= h;
+                let fd = (nlp.objective(&xp).unwrap() - nlp.objective(&xm).unwrap()) / (2.0 * h);
+                assert!((fd - g[a]).abs() < 1e-8, "{form:?} gradient {a}");
+                let (gp, gm) = (grad(&xp), grad(&xm));
+                for b in [vx, vz] {
+                    let fd = (gp[b] - gm[b]) / (2.0 * h);
+                    assert!((fd - entry(a, b)).abs() < 1e-6, "{form:?} Hessian {a} {b}");
+                }
+            }
+        }
     }
 
     #[test]
