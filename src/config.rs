@@ -205,12 +205,14 @@ impl Default for GuessConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ObjectiveForm {
-    /// Minimize `-(ln v_cx + ln v_cz)`. At the static guess (`v_cx = v_cz = v_min`) the
-    /// product's gradient is `v_min` small and its Hessian indefinite (a saddle), so the first
-    /// barrier subproblems are solved at the saddle and μ collapses before the jump starts;
-    /// the logarithm's gradient there is `1 / v_min` and its Hessian positive definite.
-    /// Measured from the static guess (`spinejump bench`): hybrid 85 against 162
-    /// iterations, rigid 70 against 69, same optima (README).
+    /// Minimize `-w (ln v_cx + ln v_cz)`, `w` =
+    /// [`crate::transcription::LOG_OBJECTIVE_WEIGHT`]. At the static guess (`v_cx = v_cz =
+    /// v_min`) the product's gradient is `v_min` small and its Hessian indefinite (a saddle),
+    /// so the first barrier subproblems are solved at the saddle and μ collapses before the
+    /// jump starts; the logarithm's gradient there is `w / v_min` and its Hessian positive
+    /// definite. Measured from the static guess (`spinejump bench`): hybrid 85 against 162
+    /// iterations, rigid 70 against 69, the paper's spring 104 against 91, same optima
+    /// (README).
     #[default]
     Log,
     /// Minimize `-v_cx v_cz`, the paper's `J` as written.
@@ -234,7 +236,7 @@ pub struct SolverConfig {
     /// setup: hybrid 117 against 287 iterations, the paper's fixed spring 323 against 197
     /// (solver/README.md).
     pub inertia_free: bool,
-    /// The objective's form for the solver: `"log"` (`-(ln v_cx + ln v_cz)`) or `"product"`
+    /// The objective's form for the solver: `"log"` (`-w (ln v_cx + ln v_cz)`) or `"product"`
     /// (`-v_cx v_cz`); same maximizers ([`ObjectiveForm`]). Default `"log"`.
     pub objective: ObjectiveForm,
 }

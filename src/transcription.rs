@@ -24,6 +24,17 @@ use generated::{blocks, functions, FunctionInfo, Model, SpringForm};
 /// Gravity used when a model has no parameter `g` (m/s^2).
 pub const STANDARD_GRAVITY: f64 = 9.81;
 
+/// Weight `w` (m^2/s^2) of the logarithmic objective `-w (ln v_cx + ln v_cz)`
+/// ([`crate::config::ObjectiveForm::Log`]). From the static guess it does not matter for any
+/// `w >= 1`: the gradient at `v_cx = v_cz = v_min = 0.01` is `100 w`, and the solver's
+/// gradient-based scaling (target 100) divides `w` out. Near a solution (`v ≈ 4.8 m/s`,
+/// `J ≈ 23 m^2/s^2`) the gradient is `w / v`, so `w` sets the objective's size against the
+/// constraints for warm starts and moving guesses. Measured (`spinejump sweep --k 50:240:8
+/// --lrest 0.6:1.0:9`, the warm recipe of `solve::warm_settings`), iterations per warm point:
+/// `w` = 1: 55.7, 5: 46.1, 20: 42.3, 50: 40.2, 100: 39.9, 200: 40.7 (the product form: 41.5);
+/// total with the cold points' 4 starts 4684, 4026, 3859, 3497, 3659, 3599 (product 3754).
+pub const LOG_OBJECTIVE_WEIGHT: f64 = 50.0;
+
 /// Variable indices of one node.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NodeVars {
@@ -891,14 +902,14 @@ impl Jump {
         let r = b.row("takeoff", 0.0, 0.0);
         b.bilinear(r, last.qd_body[th], layout.vz, 1.0);
         b.linear(r, last.q_body[th], self.gravity);
-        // Objective: maximize v_cx v_cz (or, with the same maximizers, ln v_cx + ln v_cz).
+        // Objective: maximize v_cx v_cz (or, with the same maximizers, w (ln v_cx + ln v_cz)).
         match self.config.solver.objective {
             crate::config::ObjectiveForm::Product => {
                 b.objective_bilinear(layout.vx, layout.vz, -1.0)
             }
             crate::config::ObjectiveForm::Log => {
-                b.objective_log(layout.vx, -1.0);
-                b.objective_log(layout.vz, -1.0);
+                b.objective_log(layout.vx, -LOG_OBJECTIVE_WEIGHT);
+                b.objective_log(layout.vz, -LOG_OBJECTIVE_WEIGHT);
             }
         }
         Ok((layout, b.finish()))
@@ -1201,7 +1212,7 @@ mod tests {
         assert!(worst < 1e-2, "Hessian mismatch {worst}");
     }
 
-    /// Both objective forms: the value (`-(ln v_cx + ln v_cz)` or `-v_cx v_cz`), the gradient
+    /// Both objective forms: the value (`-w (ln v_cx + ln v_cz)` or `-v_cx v_cz`), the gradient
     /// and the Hessian against central differences, and nothing but `v_cx`, `v_cz` involved.
     #[test]
     fn objective_forms_value_and_derivatives() {
@@ -1217,7 +1228,7 @@ mod tests {
             x[vx] = 2.0;
             x[vz] = 3.0;
             let expect = match form {
-                ObjectiveForm::Log => -(2f64.ln() + 3f64.ln()),
+                ObjectiveForm::Log => -LOG_OBJECTIVE_WEIGHT * (2f64.ln() + 3f64.ln()),
                 ObjectiveForm::Product => -6.0,
             };
             assert!(
@@ -1247,11 +1258,17 @@ mod tests {
                 xp[a] += h;
                 xm[a] -= h;
                 let fd = (nlp.objective(&xp).unwrap() - nlp.objective(&xm).unwrap()) / (2.0 * h);
-                assert!((fd - g[a]).abs() < 1e-8, "{form:?} gradient {a}");
+                assert!(
+                    (fd - g[a]).abs() < 1e-8 * (1.0 + g[a].abs()),
+                    "{form:?} gradient {a}"
+                );
                 let (gp, gm) = (grad(&xp), grad(&xm));
                 for b in [vx, vz] {
                     let fd = (gp[b] - gm[b]) / (2.0 * h);
-                    assert!((fd - entry(a, b)).abs() < 1e-6, "{form:?} Hessian {a} {b}");
+                    assert!(
+                        (fd - entry(a, b)).abs() < 1e-6 * (1.0 + fd.abs()),
+                        "{form:?} Hessian {a} {b}"
+                    );
                 }
             }
         }
