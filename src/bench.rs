@@ -16,6 +16,8 @@ use std::time::Instant;
 pub struct Timing {
     pub status: String,
     pub iterations: usize,
+    /// KKT factorizations (0 where the solver does not report them, as IPOPT's adapter).
+    pub factorizations: usize,
     pub wall: f64,
     /// Time in the NLP's callbacks.
     pub evaluation: f64,
@@ -60,6 +62,7 @@ fn time(jump: &Jump, repeat: usize, solve: impl Fn() -> Solution) -> Timing {
     Timing {
         status: format!("{:?}", s.status),
         iterations: s.stats.iterations,
+        factorizations: s.stats.factorizations,
         wall: median(wall),
         evaluation: median(eval),
         factorization: median(fact),
@@ -141,17 +144,27 @@ pub fn format_rows(rows: &[BenchRow], repeat: usize) -> String {
     );
     let _ = writeln!(
         o,
-        "{:<8} {:<24} {:>5} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8}",
-        "model", "status", "iter", "setup s", "wall s", "eval s", "fact s", "rest s", "D m"
+        "{:<8} {:<24} {:>5} {:>6} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8}",
+        "model",
+        "status",
+        "iter",
+        "facts",
+        "setup s",
+        "wall s",
+        "eval s",
+        "fact s",
+        "rest s",
+        "D m"
     );
     for r in rows {
         let s = &r.ours;
         let _ = writeln!(
             o,
-            "{:<8} {:<24} {:>5} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>8.4}",
+            "{:<8} {:<24} {:>5} {:>6} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>8.4}",
             r.model,
             s.status,
             s.iterations,
+            s.factorizations,
             r.setup,
             s.wall,
             s.evaluation,

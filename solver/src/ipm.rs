@@ -41,6 +41,17 @@ struct Context<'s> {
     history: Vec<IterationLog>,
     printed_lines: usize,
     factor_time: std::time::Duration,
+    factorizations: usize,
+}
+
+impl Context<'_> {
+    /// Adds the KKT time and factorizations of `kkt` since `recorded` to the totals and
+    /// moves `recorded` up to them.
+    fn charge_kkt(&mut self, kkt: &Kkt, recorded: &mut (std::time::Duration, usize)) {
+        self.factor_time += kkt.factor_time - recorded.0;
+        self.factorizations += kkt.factorizations() - recorded.1;
+        *recorded = (kkt.factor_time, kkt.factorizations());
+    }
 }
 
 enum Mode<'a> {
@@ -421,7 +432,7 @@ fn run(
         .mu_min
         .max(s.tol.min(s.compl_inf_tol) / (s.barrier_tol_factor + 1.0));
     let mut resto_returns = 0usize;
-    let mut recorded = std::time::Duration::ZERO;
+    let mut recorded = (std::time::Duration::ZERO, 0usize);
     let mut free_mode = s.mu_strategy == MuStrategy::Adaptive && !in_resto;
     let mut best_error = f64::INFINITY;
     let mut stalled = 0usize;
@@ -596,7 +607,7 @@ fn run(
                 &mut sol,
                 s,
             ) {
-                ctx.factor_time += kkt.factor_time - recorded;
+                ctx.charge_kkt(&kkt, &mut recorded);
                 return fail(
                     it,
                     mu,
@@ -610,7 +621,7 @@ fn run(
             let mut solved = false;
             for _ in 0..20 {
                 if let Err(e) = ic.factorize(&mut kkt, &hess, &ev.jac, &diag, mu, at_least, s) {
-                    ctx.factor_time += kkt.factor_time - recorded;
+                    ctx.charge_kkt(&kkt, &mut recorded);
                     return fail(
                         it,
                         mu,
@@ -626,8 +637,7 @@ fn run(
             }
             solved
         };
-        ctx.factor_time += kkt.factor_time - recorded;
-        recorded = kkt.factor_time;
+        ctx.charge_kkt(&kkt, &mut recorded);
         if !solved {
             return fail(
                 it,
@@ -1285,6 +1295,7 @@ pub(crate) fn solve(
         history: Vec::new(),
         printed_lines: 0,
         factor_time: Default::default(),
+        factorizations: 0,
     };
     let limited;
     let nlp: &dyn InternalNlp = match settings.hessian_approximation {
@@ -1398,6 +1409,7 @@ fn finish(
             wall_time: ctx.start.elapsed(),
             function_evaluation_time: sp.eval_time.get(),
             factorization_time: ctx.factor_time,
+            factorizations: ctx.factorizations,
             primal_infeasibility: primal_inf,
             dual_infeasibility: dual_inf,
         },

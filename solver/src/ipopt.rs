@@ -299,6 +299,8 @@ pub fn solve_with_ipopt(problem: &dyn Problem, settings: &Settings) -> Solution 
             wall_time: start.elapsed(),
             function_evaluation_time: eval_time,
             factorization_time: Duration::ZERO,
+            // IPOPT does not report its factorizations through this interface.
+            factorizations: 0,
             primal_infeasibility: primal,
             dual_infeasibility: f64::NAN,
         },

@@ -101,6 +101,12 @@ impl Kkt {
         })
     }
 
+    /// Numeric factorizations so far (including the more accurate repeats of
+    /// [`Kkt::solve`]).
+    pub fn factorizations(&self) -> usize {
+        self.factorizations
+    }
+
     /// Assembles `[[H + diag + δ_w I, Jᵀ], [J, −δ_c I]]` and factorizes it.
     /// `hess` may be empty (a zero Hessian). `extra` adds dense low-rank columns? no: plain.
     pub fn factorize(

@@ -89,6 +89,9 @@ pub struct Statistics {
     pub function_evaluation_time: Duration,
     /// Time spent in the numeric factorization and solves of the KKT system.
     pub factorization_time: Duration,
+    /// Numeric factorizations of the KKT matrix (more than one per iteration when the
+    /// inertia correction retries with larger δ_w, δ_c).
+    pub factorizations: usize,
     /// Final unscaled primal infeasibility (max-norm of the constraint violation).
     pub primal_infeasibility: f64,
     /// Final unscaled dual infeasibility (max-norm of the Lagrangian gradient).
