@@ -108,7 +108,7 @@ impl Kkt {
     }
 
     /// Assembles `[[H + diag + δ_w I, Jᵀ], [J, −δ_c I]]` and factorizes it.
-    /// `hess` may be empty (a zero Hessian). `extra` adds dense low-rank columns? no: plain.
+    /// `hess` may be empty (a zero Hessian).
     pub fn factorize(
         &mut self,
         hess: &[f64],
@@ -537,6 +537,7 @@ mod tests {
         assert!(((-1.0 + dw) * sol[1] - 2.0).abs() < 1e-10);
         assert!((sol[0] - dc * sol[2] - 3.0).abs() < 1e-10);
     }
+
     /// A solve that refinement cannot make accurate enough refactorizes with a larger pivot
     /// threshold and solves again. `[[ε, b], [b, −δ_c]]` with ε = 1.2e-7 |b|: the default
     /// threshold 1e-8 takes ε as a 1×1 pivot; no refinement and an unreachable
