@@ -1,7 +1,9 @@
 //! Factorizes a KKT matrix dumped by a run (`SPINEJUMP_DUMP_KKT=path:call`, see the solver
-//! README) with the multifrontal LDLᵀ at several pivot thresholds, on the Ruiz-equilibrated
-//! matrix as the default solver kind does, and prints for each threshold the inertia, the
-//! delayed pivots, the time per factorization and the accuracy of one unrefined solve.
+//! README) as the default solver kind does (the multifrontal LDLᵀ on the Ruiz-equilibrated
+//! matrix) at several pivot thresholds, and prints for each threshold the inertia, the
+//! delayed pivots, the time per factorization (equilibration included) and the accuracy of
+//! one unrefined solve. First it counts the primal rows whose equilibrated diagonal is weak
+//! (`|a_ii| ≤ 0.01 max_j |a_ij|`), the rows a threshold of 0.01 cannot take as 1×1 pivots.
 //!
 //! `cargo run --release -p solver --example kkt_thresholds -- FILE [REPEATS]`
 
@@ -9,7 +11,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use solver::linear::{
-    ruiz_scaling, KktDump, LinearSolver, Multifrontal, MultifrontalParams, RUIZ_SWEEPS,
+    KktDump, LinearSolver, Multifrontal, MultifrontalParams, Scaled, SymmetricPattern, RUIZ_SWEEPS,
 };
 use solver::KktOrdering;
 
@@ -27,29 +29,21 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let mut dump = match KktDump::read(Path::new(&path)) {
+    let dump = match KktDump::read(Path::new(&path)) {
         Ok(d) => d,
         Err(e) => {
             eprintln!("{path}: {e}");
             std::process::exit(1);
         }
     };
-    let pattern = dump.pattern.clone();
-    let d = ruiz_scaling(&pattern, &dump.values, RUIZ_SWEEPS);
-    for j in 0..pattern.dim {
-        for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
-            dump.values[k] *= d[pattern.row_idx[k]] * d[j];
-        }
-    }
-    let values = &dump.values;
+    let (pattern, values) = (&dump.pattern, &dump.values);
     println!(
-        "{path}: n {} m {} dim {} nnz {} (equilibrated, {RUIZ_SWEEPS} Ruiz sweeps)",
+        "{path}: n {} m {} dim {} nnz {} ({RUIZ_SWEEPS} Ruiz sweeps per factorization)",
         dump.n,
         dump.m,
         pattern.dim,
         pattern.nnz()
     );
-    println!("threshold   inertia (+, -, 0)     delayed  2x2   ms/factorization  solve residual");
     // A right-hand side with a known solution.
     let x_true: Vec<f64> = (0..pattern.dim)
         .map(|i| ((i * 7919) % 13) as f64 - 6.0)
@@ -57,31 +51,47 @@ fn main() {
     let mut b = vec![0.0; pattern.dim];
     pattern.multiply(values, &x_true, &mut b);
     let bmax = b.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let mut header = true;
     for threshold in [1e-8, 1e-6, 1e-4, 1e-3, 1e-2] {
         let params = MultifrontalParams {
             threshold,
             ..Default::default()
         };
-        let mut mf = Multifrontal::with_params(KktOrdering::Amd, params);
-        if let Err(e) = mf.analyze(&pattern) {
+        let mut solver = Scaled::new(
+            Multifrontal::with_params(KktOrdering::Amd, params),
+            RUIZ_SWEEPS,
+        );
+        if let Err(e) = solver.analyze(pattern) {
             println!("{threshold:9.0e}   analysis failed: {e}");
             continue;
         }
-        let inertia = match mf.factorize(values) {
+        let inertia = match solver.factorize(values) {
             Ok(i) => i,
             Err(e) => {
                 println!("{threshold:9.0e}   factorization failed: {e}");
                 continue;
             }
         };
+        if header {
+            let weak = weak_primal_diagonals(pattern, values, solver.scaling(), dump.n);
+            println!(
+                "{weak} of {} primal diagonals are weak after equilibration",
+                dump.n
+            );
+            println!(
+                "threshold   inertia (+, -, 0)     delayed  2x2   ms/factorization  solve residual"
+            );
+            header = false;
+        }
+        let mf = solver.inner();
         let (delayed, two) = (mf.delayed_pivots(), mf.two_by_two_pivots());
         let t = Instant::now();
         for _ in 0..repeats {
-            let _ = mf.factorize(values);
+            let _ = solver.factorize(values);
         }
         let ms = t.elapsed().as_secs_f64() * 1e3 / repeats as f64;
         let mut x = b.clone();
-        let residual = match mf.solve(&mut x) {
+        let residual = match solver.solve(&mut x) {
             Ok(()) => {
                 let mut ax = vec![0.0; pattern.dim];
                 pattern.multiply(values, &x, &mut ax);
@@ -98,4 +108,25 @@ fn main() {
             inertia.positive, inertia.negative, inertia.zero
         );
     }
+}
+
+/// Primal rows `i < n` of `D A D` with `|a_ii| ≤ 0.01 max_{j≠i} |a_ij|`.
+fn weak_primal_diagonals(pattern: &SymmetricPattern, values: &[f64], d: &[f64], n: usize) -> usize {
+    let mut diag = vec![0.0f64; pattern.dim];
+    let mut off = vec![0.0f64; pattern.dim];
+    for j in 0..pattern.dim {
+        for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
+            let i = pattern.row_idx[k];
+            let a = (d[i] * values[k] * d[j]).abs();
+            if i == j {
+                diag[i] = a;
+            } else {
+                off[i] = off[i].max(a);
+                off[j] = off[j].max(a);
+            }
+        }
+    }
+    (0..n)
+        .filter(|&i| off[i] > 0.0 && diag[i] <= 0.01 * off[i])
+        .count()
 }

@@ -85,6 +85,11 @@ impl<S: LinearSolver> Scaled<S> {
     pub fn scaling(&self) -> &[f64] {
         &self.d
     }
+
+    /// The wrapped solver (for its diagnostics, e.g. [`super::Multifrontal::delayed_pivots`]).
+    pub fn inner(&self) -> &S {
+        &self.inner
+    }
 }
 
 impl<S: LinearSolver> LinearSolver for Scaled<S> {
