@@ -12,6 +12,8 @@ mod faer_ldlt;
 mod multifrontal;
 mod pairing;
 mod scaling;
+mod spinning_worker;
+mod subtree_schedule;
 
 pub use dump::KktDump;
 pub use faer_ldlt::{FaerLdlt, Variant};

@@ -36,6 +36,8 @@ use faer::sparse::SymbolicSparseColMatRef;
 use faer::{Accum, MatMut, MatRef, Par, Side};
 
 use super::pairing::paired_amd_order;
+use super::spinning_worker::SpinningWorker;
+use super::subtree_schedule::{Schedule, TopStep};
 use super::{block_inertia, Inertia, LinearSolver, LinearSolverError, SymmetricPattern};
 
 /// Pivots (1×1 values, 2×2 determinants) at or below this magnitude count as zero.
@@ -47,6 +49,18 @@ pub const ZERO_PIVOT: f64 = 1e-300;
 /// (function evaluations, line search) 3–10× slower, presumably a CPU state left behind by
 /// its wide-vector kernels, while the plain loop factorizes as fast; hence the high bar.
 const DENSE_PRODUCT_MIN: usize = 1 << 20;
+
+/// Number of parallel tasks the assembly tree is cut into (this machine's 2 cores; the cut,
+/// and with it the arithmetic, does not depend on the threads actually available).
+const PARALLEL_TASKS: usize = 2;
+
+/// How long the subtree worker spins after a job before it parks: longer than the gap
+/// between one interior-point iteration's factorization and the next (0.3–0.5 ms measured
+/// on the jump), so that it is awake when the next one forks.
+const WORKER_SPIN: std::time::Duration = std::time::Duration::from_millis(2);
+
+/// Estimated fixed cost of a front (assembly, bookkeeping) in multiply-adds, for the cut.
+const FRONT_OVERHEAD: f64 = 64.0;
 
 /// Bunch–Kaufman's α = (1 + √17)/8, minimizing the element growth bound.
 const BK_ALPHA: f64 = 0.640_388_203_202_208;
@@ -73,6 +87,13 @@ pub struct MultifrontalParams {
     /// diagonal is paired with a neighbour (see `pairing.rs`), computed from the values of
     /// the first factorization after `analyze`. Cuts the delayed pivots of KKT matrices.
     pub pair_weak_diagonals: bool,
+    /// Factorize (and solve with) two independent parts of the assembly tree at once, on
+    /// this thread and a second one that spins between jobs (see `subtree_schedule.rs` and
+    /// `spinning_worker.rs`); the second thread is used only if the machine has a spare core
+    /// and the call does not come from a rayon job (a sweep or multi-start already keeps
+    /// the cores busy). The cut depends only on the symbolic structure, so every result is
+    /// bit-identical with `false`, which runs the same tasks one after the other.
+    pub parallel_subtrees: bool,
 }
 
 impl Default for MultifrontalParams {
@@ -81,6 +102,7 @@ impl Default for MultifrontalParams {
             threshold: 1e-8,
             max_threshold: 1e-4,
             pair_weak_diagonals: true,
+            parallel_subtrees: true,
         }
     }
 }
@@ -95,6 +117,10 @@ pub struct Multifrontal {
     symbolic: Option<Symbolic>,
     numeric: Numeric,
     factored: bool,
+    /// The second thread for the subtree tasks (see `parallel_subtrees`), spawned at the
+    /// first factorization that has two tasks.
+    worker: Option<SpinningWorker>,
+    worker_tried: bool,
 }
 
 /// The result of the symbolic analysis.
@@ -112,8 +138,17 @@ struct Symbolic {
     n_children: Vec<usize>,
     /// Whether a supernode is a root of the assembly tree.
     is_root: Vec<bool>,
-    /// The supernodes in a postorder (children before parents, subtrees contiguous).
-    postorder: Vec<usize>,
+    /// The supernodes in execution order, by which [`Numeric::nodes`] is indexed: the
+    /// subtrees of parallel task 0, then of task 1, ... (each task's subtrees in postorder),
+    /// then the sequential top of the tree in postorder.
+    order: Vec<usize>,
+    /// Task `t` owns the execution positions `task_begin[t]..task_begin[t + 1]`; the top
+    /// starts at `task_begin[n_tasks]`.
+    task_begin: Vec<usize>,
+    /// Execution positions of the roots of each task's subtrees.
+    task_roots: Vec<Vec<usize>>,
+    /// The sequential top, in postorder of the whole tree.
+    top_plan: Vec<TopStep>,
     /// The lower triangle of the permuted matrix by column: rows `a_row[a_ptr[j]..]` and
     /// the positions of their values in the caller's value array.
     a_ptr: Vec<usize>,
@@ -121,7 +156,7 @@ struct Symbolic {
     a_src: Vec<usize>,
 }
 
-/// One eliminated front: its rows (permuted global indices, pivots first) and `L`.
+/// One eliminated front: its rows (permuted global indices, pivots first), `L` and `D`.
 #[derive(Default)]
 struct NodeFactor {
     rows: Vec<usize>,
@@ -130,8 +165,10 @@ struct NodeFactor {
     /// `L` restricted to the front, `rows.len() × ne` column-major, unit diagonal implied
     /// (and zero inside 2×2 pivots).
     l: Vec<f64>,
-    /// Offset of this front's pivots in [`Numeric::diag`].
-    pivot_offset: usize,
+    /// Diagonal of this front's block of `D`, in pivot order.
+    diag: Vec<f64>,
+    /// `off[k] != 0` couples pivots `k` and `k + 1` in a 2×2 block of `D`.
+    off: Vec<f64>,
 }
 
 /// A contribution block waiting for its parent on the contribution stack: `m` rows (the
@@ -145,13 +182,9 @@ struct Contribution {
     n_delayed: usize,
 }
 
+/// The scratch space of one sequence of fronts: a parallel task, or the sequential top.
 #[derive(Default)]
-struct Numeric {
-    nodes: Vec<NodeFactor>,
-    /// Diagonal of `D` in elimination order.
-    diag: Vec<f64>,
-    /// `off[k] != 0` couples pivots `k` and `k + 1` in a 2×2 block of `D`.
-    off: Vec<f64>,
+struct Workspace {
     front: Vec<f64>,
     work: Vec<f64>,
     /// Local position of a global index in the current front (`usize::MAX` if absent).
@@ -159,8 +192,22 @@ struct Numeric {
     stack: Vec<Contribution>,
     cb_rows: Vec<usize>,
     cb_values: Vec<f64>,
-    x: Vec<f64>,
+    /// Positions in the current front of a child's contribution rows.
+    child_pos: Vec<usize>,
+    /// Pivots this sequence delayed in the last factorization.
+    delayed: usize,
+    /// A task's own copy of the solution vector during a solve (only the rows it touches).
+    y: Vec<f64>,
     local: Vec<f64>,
+}
+
+#[derive(Default)]
+struct Numeric {
+    /// The fronts' factors, in the execution order of [`Symbolic::order`].
+    nodes: Vec<NodeFactor>,
+    top: Workspace,
+    tasks: Vec<Workspace>,
+    x: Vec<f64>,
     /// Pivots delayed at least once in the last factorization (a diagnostic).
     delayed: usize,
 }
@@ -195,6 +242,8 @@ impl Multifrontal {
             symbolic: None,
             numeric: Numeric::default(),
             factored: false,
+            worker: None,
+            worker_tried: false,
         }
     }
 
@@ -215,9 +264,19 @@ impl Multifrontal {
         self.params.threshold
     }
 
+    /// Number of subtree tasks the assembly tree is cut into (0 when it is not cut, or before
+    /// the symbolic analysis), and whether a second thread runs them.
+    pub fn subtree_tasks(&self) -> (usize, bool) {
+        let tasks = self.symbolic.as_ref().map_or(0, |s| s.task_roots.len());
+        (tasks, self.worker.is_some())
+    }
+
     /// Number of 2×2 pivots in the last factorization.
     pub fn two_by_two_pivots(&self) -> usize {
-        self.numeric.off.iter().filter(|v| **v != 0.0).count()
+        let nodes = self.numeric.nodes.iter();
+        nodes
+            .map(|f| f.off.iter().filter(|v| **v != 0.0).count())
+            .sum()
     }
 }
 
@@ -276,9 +335,16 @@ impl LinearSolver for Multifrontal {
         if values.iter().any(|v| !v.is_finite()) {
             return Err(LinearSolverError::Singular);
         }
-        self.numeric.factorize(sym, values, self.params.threshold)?;
-        let inertia = block_inertia(&self.numeric.diag, &self.numeric.off)
-            .ok_or(LinearSolverError::Singular)?;
+        if self.params.parallel_subtrees && sym.task_roots.len() == 2 && !self.worker_tried {
+            self.worker_tried = true;
+            // Inside a rayon job (a sweep, multi-start) the cores are already busy.
+            if rayon::current_thread_index().is_none() {
+                self.worker = SpinningWorker::spawn(WORKER_SPIN);
+            }
+        }
+        let inertia =
+            self.numeric
+                .factorize(sym, values, self.params.threshold, self.worker.as_ref())?;
         self.factored = true;
         Ok(inertia)
     }
@@ -299,7 +365,7 @@ impl LinearSolver for Multifrontal {
                 got: rhs.len(),
             });
         }
-        self.numeric.solve(sym, rhs);
+        self.numeric.solve(sym, rhs, self.worker.as_ref());
         Ok(())
     }
 
@@ -457,6 +523,17 @@ impl Symbolic {
         if postorder.len() != ns {
             return Err(analysis("the assembly tree has a cycle".into()));
         }
+        let schedule = Schedule::new(
+            &postorder,
+            &children,
+            &is_root,
+            |s| {
+                let cols = (sn_begin[s + 1] - sn_begin[s]) as f64;
+                let rows = (sn_row_ptr[s + 1] - sn_row_ptr[s]) as f64;
+                (cols + rows) * (cols + rows) + cols * rows * rows + FRONT_OVERHEAD
+            },
+            PARALLEL_TASKS,
+        );
         // The permuted lower triangle, by column, with the source positions.
         let nnz = pattern.nnz();
         let mut count = vec![0usize; n + 1];
@@ -508,7 +585,10 @@ impl Symbolic {
             sn_rows,
             n_children,
             is_root,
-            postorder,
+            order: schedule.order,
+            task_begin: schedule.task_begin,
+            task_roots: schedule.task_roots,
+            top_plan: schedule.top_plan,
             a_ptr,
             a_row,
             a_src,
@@ -794,45 +874,66 @@ fn eliminate_two(
     }
 }
 
-impl Numeric {
-    fn factorize(
-        &mut self,
-        sym: &Symbolic,
-        values: &[f64],
-        u: f64,
-    ) -> Result<(), LinearSolverError> {
-        let n = sym.n;
-        let ns = sym.postorder.len();
-        self.pos.clear();
-        self.pos.resize(n, usize::MAX);
-        self.diag.clear();
-        self.off.clear();
+impl Workspace {
+    /// Empties the contribution stack; `pos` is kept all `usize::MAX` between fronts.
+    fn reset(&mut self, n: usize) {
+        if self.pos.len() != n {
+            self.pos.clear();
+            self.pos.resize(n, usize::MAX);
+        }
         self.stack.clear();
         self.cb_rows.clear();
         self.cb_values.clear();
         self.delayed = 0;
-        self.nodes.resize_with(ns, NodeFactor::default);
-        let result = (|| {
-            for (step, &s) in sym.postorder.iter().enumerate() {
-                self.factor_node(sym, values, u, s, step)?;
-            }
-            Ok(())
-        })();
-        // Leave `pos` clean for the next call even after a failure.
-        self.pos.iter_mut().for_each(|p| *p = usize::MAX);
+    }
+
+    /// Factorizes the fronts `order[first..]` into `nodes` (one per front, in order);
+    /// leaves `pos` clean even after a failure.
+    fn factor_fronts(
+        &mut self,
+        sym: &Symbolic,
+        values: &[f64],
+        u: f64,
+        first: usize,
+        nodes: &mut [NodeFactor],
+    ) -> Result<(), LinearSolverError> {
+        self.reset(sym.n);
+        let result = nodes
+            .iter_mut()
+            .zip(&sym.order[first..])
+            .try_for_each(|(node, &s)| self.factor_node(sym, values, u, s, node));
+        if result.is_err() {
+            self.pos.fill(usize::MAX);
+        }
         result
     }
 
+    /// Pushes a copy of the `index`-th contribution block on `other`'s stack onto this one.
+    fn take_contribution(&mut self, other: &Workspace, index: usize) {
+        let cb = other.stack[index];
+        let values = cb.m * (cb.m + 1) / 2;
+        self.stack.push(Contribution {
+            row_start: self.cb_rows.len(),
+            value_start: self.cb_values.len(),
+            ..cb
+        });
+        self.cb_rows
+            .extend_from_slice(&other.cb_rows[cb.row_start..cb.row_start + cb.m]);
+        self.cb_values
+            .extend_from_slice(&other.cb_values[cb.value_start..cb.value_start + values]);
+    }
+
+    /// Assembles, factorizes and stores front `s`; its children's contribution blocks are the
+    /// top `n_children[s]` of the stack, and its own is pushed there (unless it is a root).
     fn factor_node(
         &mut self,
         sym: &Symbolic,
         values: &[f64],
         u: f64,
         s: usize,
-        step: usize,
+        node: &mut NodeFactor,
     ) -> Result<(), LinearSolverError> {
         let kids = self.stack.len() - sym.n_children[s];
-        let mut node = std::mem::take(&mut self.nodes[step]);
         let rows = &mut node.rows;
         rows.clear();
         for cb in &self.stack[kids..] {
@@ -846,9 +947,15 @@ impl Numeric {
         for (p, &g) in rows.iter().enumerate() {
             self.pos[g] = p;
         }
+        // Only the lower triangle is assembled (the fully summed block's upper part is
+        // mirrored below, the rest of the upper triangle is never read): zero just that.
         let front = &mut self.front;
-        front.clear();
-        front.resize(nf * nf, 0.0);
+        if front.len() < nf * nf {
+            front.resize(nf * nf, 0.0);
+        }
+        for c in 0..nf {
+            front[c * nf + c..(c + 1) * nf].fill(0.0);
+        }
         // Original entries of the supernode's columns (local row >= local column).
         for c in b..e {
             let lc = self.pos[c];
@@ -858,18 +965,27 @@ impl Numeric {
             }
         }
         // Extend-add of the children's contribution blocks into the lower triangle.
+        // A child's rows map to increasing positions of the parent (its delayed pivots into
+        // the parent's delayed block in order, the rest ascending like the parent's rows), so
+        // its packed lower triangle lands in the parent's lower triangle column by column.
         for cb in &self.stack[kids..] {
             let m = cb.m;
-            let cb_rows = &self.cb_rows[cb.row_start..cb.row_start + m];
-            let mut v = cb.value_start;
+            let local = &mut self.child_pos;
+            local.clear();
+            local.extend(
+                self.cb_rows[cb.row_start..cb.row_start + m]
+                    .iter()
+                    .map(|&g| self.pos[g]),
+            );
+            debug_assert!(local.windows(2).all(|w| w[0] < w[1]));
+            let mut values = &self.cb_values[cb.value_start..];
             for q in 0..m {
-                let lq = self.pos[cb_rows[q]];
-                for &row in &cb_rows[q..] {
-                    let lp = self.pos[row];
-                    let (hi, lo) = (lp.max(lq), lp.min(lq));
-                    front[hi + lo * nf] += self.cb_values[v];
-                    v += 1;
+                let (column, rest) = values.split_at(m - q);
+                let target = &mut front[local[q] * nf..];
+                for (&lp, v) in local[q..].iter().zip(column) {
+                    target[lp] += v;
                 }
+                values = rest;
             }
         }
         // The children's blocks are consumed: pop them (they are on top of the stack).
@@ -884,7 +1000,8 @@ impl Numeric {
                 front[c + r * nf] = front[r + c * nf];
             }
         }
-        node.pivot_offset = self.diag.len();
+        node.diag.clear();
+        node.off.clear();
         let ne = factor_front(
             front,
             rows,
@@ -892,8 +1009,8 @@ impl Numeric {
             nfs,
             u,
             sym.is_root[s],
-            &mut self.diag,
-            &mut self.off,
+            &mut node.diag,
+            &mut node.off,
         );
         for &g in rows.iter() {
             self.pos[g] = usize::MAX;
@@ -912,10 +1029,10 @@ impl Numeric {
             let (l_part, c_part) = front.split_at_mut(nfs * nf);
             let mut k = 0;
             while k < ne {
-                let d = self.diag[node.pivot_offset + k];
-                let o = self.off[node.pivot_offset + k];
+                let d = node.diag[k];
+                let o = node.off[k];
                 if o != 0.0 {
-                    let d2 = self.diag[node.pivot_offset + k + 1];
+                    let d2 = node.diag[k + 1];
                     for i in 0..nc {
                         let (x, y) = (l_part[nfs + i + k * nf], l_part[nfs + i + (k + 1) * nf]);
                         work[i + k * nc] = d * x + o * y;
@@ -947,16 +1064,27 @@ impl Numeric {
                 );
             } else {
                 // Small blocks: plain column updates (faer's product has a fixed cost).
+                // Two pivots per pass over a column.
                 for q in 0..nc {
-                    let col = &mut c_part[q * nf + nfs..(q + 1) * nf];
-                    for k in 0..ne {
-                        let f = work[q + k * nc];
-                        if f == 0.0 {
-                            continue;
+                    let col = &mut c_part[q * nf + nfs + q..(q + 1) * nf];
+                    let l_at = |k: usize| &l_part[k * nf + nfs + q..(k + 1) * nf];
+                    let mut k = 0;
+                    while k + 1 < ne {
+                        let (f0, f1) = (work[q + k * nc], work[q + (k + 1) * nc]);
+                        if f0 != 0.0 || f1 != 0.0 {
+                            let (l0, l1) = (l_at(k), l_at(k + 1));
+                            for ((c, a), b) in col.iter_mut().zip(l0).zip(l1) {
+                                *c -= a * f0 + b * f1;
+                            }
                         }
-                        let l = &l_part[k * nf + nfs..(k + 1) * nf];
-                        for (c, l) in col[q..].iter_mut().zip(&l[q..]) {
-                            *c -= l * f;
+                        k += 2;
+                    }
+                    if k < ne {
+                        let f = work[q + k * nc];
+                        if f != 0.0 {
+                            for (c, l) in col.iter_mut().zip(l_at(k)) {
+                                *c -= l * f;
+                            }
                         }
                     }
                 }
@@ -981,77 +1109,342 @@ impl Numeric {
         node.ne = ne;
         node.l.clear();
         node.l.extend_from_slice(&front[..ne * nf]);
-        self.nodes[step] = node;
         Ok(())
     }
+}
 
-    fn solve(&mut self, sym: &Symbolic, rhs: &mut [f64]) {
+/// Runs `job` on every task, two at a time on the `worker` and this thread if there is a
+/// worker (in the task order otherwise); returns the first failure in task order.
+fn run_tasks<T: Send>(
+    worker: Option<&SpinningWorker>,
+    tasks: &mut [T],
+    job: impl Fn(usize, &mut T) -> Result<(), LinearSolverError> + Sync,
+) -> Result<(), LinearSolverError> {
+    match (worker, tasks) {
+        (Some(worker), [first, second]) => {
+            let job = &job;
+            let (r1, r0) = worker.join(|| job(1, second), || job(0, first));
+            r0.and(r1)
+        }
+        (_, tasks) => tasks
+            .iter_mut()
+            .enumerate()
+            .try_for_each(|(t, task)| job(t, task)),
+    }
+}
+
+/// Splits `nodes` into the tasks' slices and the top's.
+fn split_nodes<'a>(
+    sym: &Symbolic,
+    nodes: &'a mut [NodeFactor],
+) -> (Vec<&'a mut [NodeFactor]>, &'a mut [NodeFactor]) {
+    let mut slices = Vec::with_capacity(sym.task_roots.len());
+    let mut rest = nodes;
+    for t in 0..sym.task_roots.len() {
+        let (task, tail) = rest.split_at_mut(sym.task_begin[t + 1] - sym.task_begin[t]);
+        slices.push(task);
+        rest = tail;
+    }
+    (slices, rest)
+}
+
+impl Numeric {
+    /// Factorizes the tasks' subtrees (in parallel if there is a `worker`), then the top;
+    /// returns the inertia.
+    fn factorize(
+        &mut self,
+        sym: &Symbolic,
+        values: &[f64],
+        u: f64,
+        worker: Option<&SpinningWorker>,
+    ) -> Result<Inertia, LinearSolverError> {
+        let n_tasks = sym.task_roots.len();
+        self.nodes.resize_with(sym.order.len(), NodeFactor::default);
+        self.tasks.resize_with(n_tasks, Workspace::default);
+        let (task_nodes, top_nodes) = split_nodes(sym, &mut self.nodes);
+        let mut jobs: Vec<(&mut Workspace, &mut [NodeFactor])> =
+            self.tasks.iter_mut().zip(task_nodes).collect();
+        run_tasks(worker, &mut jobs, |t, (ws, nodes)| {
+            ws.factor_fronts(sym, values, u, sym.task_begin[t], nodes)
+        })?;
+        let top = &mut self.top;
+        top.reset(sym.n);
+        let top_begin = sym.task_begin[n_tasks];
+        let result = sym.top_plan.iter().try_for_each(|step| match *step {
+            TopStep::Front(p) => {
+                top.factor_node(sym, values, u, sym.order[p], &mut top_nodes[p - top_begin])
+            }
+            TopStep::Contribution { task, index } => {
+                top.take_contribution(&self.tasks[task], index);
+                Ok(())
+            }
+        });
+        if result.is_err() {
+            top.pos.fill(usize::MAX);
+        }
+        result?;
+        self.delayed = top.delayed + self.tasks.iter().map(|w| w.delayed).sum::<usize>();
+        let mut inertia = Inertia::default();
+        for node in &self.nodes {
+            let i = block_inertia(&node.diag, &node.off).ok_or(LinearSolverError::Singular)?;
+            inertia.positive += i.positive;
+            inertia.negative += i.negative;
+            inertia.zero += i.zero;
+        }
+        Ok(inertia)
+    }
+
+    /// Solves with the factor: forward substitution in the tasks (each on its own copy of
+    /// the vector, their updates of the top's rows added in task order), then in the top;
+    /// backward substitution in the top, then in the tasks.
+    fn solve(&mut self, sym: &Symbolic, rhs: &mut [f64], worker: Option<&SpinningWorker>) {
         let x = &mut self.x;
         x.clear();
         x.extend(sym.fwd.iter().map(|&old| rhs[old]));
-        let w = &mut self.local;
-        // Forward substitution with L, then D⁻¹, front by front.
-        for node in &self.nodes {
-            let nf = node.rows.len();
-            let ne = node.ne;
-            if ne == 0 {
-                continue;
-            }
-            w.clear();
-            w.extend(node.rows.iter().map(|&g| x[g]));
-            for k in 0..ne {
-                let xk = w[k];
-                if xk != 0.0 {
-                    let col = &node.l[k * nf..(k + 1) * nf];
-                    for i in k + 1..nf {
-                        w[i] -= col[i] * xk;
-                    }
+        let (task_nodes, top_nodes) = split_nodes(sym, &mut self.nodes);
+        let mut jobs: Vec<(&mut Workspace, &[NodeFactor])> = self
+            .tasks
+            .iter_mut()
+            .zip(task_nodes.into_iter().map(|t| &*t))
+            .collect();
+        let top_rows = |t, nodes| top_rows(sym, t, nodes);
+        // Forward: each task starts from its own rows of `x` and zeros in the top's rows.
+        {
+            let x = &*x;
+            let _ = run_tasks(worker, &mut jobs, |t, (ws, nodes)| {
+                ws.y.resize(sym.n, 0.0);
+                for &g in own_rows(nodes) {
+                    ws.y[g] = x[g];
                 }
-            }
-            let mut k = 0;
-            while k < ne {
-                let d = self.diag[node.pivot_offset + k];
-                let o = self.off[node.pivot_offset + k];
-                if o != 0.0 {
-                    let c = self.diag[node.pivot_offset + k + 1];
-                    let det = d * c - o * o;
-                    let (p, q) = (w[k], w[k + 1]);
-                    w[k] = (c * p - o * q) / det;
-                    w[k + 1] = (d * q - o * p) / det;
-                    k += 2;
-                } else {
-                    w[k] /= d;
-                    k += 1;
+                for &g in top_rows(t, nodes) {
+                    ws.y[g] = 0.0;
                 }
+                forward(nodes, &mut ws.y, &mut ws.local);
+                Ok(())
+            });
+        }
+        for (t, (ws, nodes)) in jobs.iter_mut().enumerate() {
+            for &g in own_rows(nodes) {
+                x[g] = ws.y[g];
             }
-            for (&g, v) in node.rows.iter().zip(w.iter()) {
-                x[g] = *v;
+            // A row can border several of the task's subtrees: add it once.
+            for &g in top_rows(t, nodes) {
+                x[g] += std::mem::take(&mut ws.y[g]);
             }
         }
-        // Backward substitution with Lᵀ.
-        for node in self.nodes.iter().rev() {
-            let nf = node.rows.len();
-            let ne = node.ne;
-            if ne == 0 {
-                continue;
-            }
-            w.clear();
-            w.extend(node.rows.iter().map(|&g| x[g]));
-            for k in (0..ne).rev() {
-                let col = &node.l[k * nf..(k + 1) * nf];
-                let dot: f64 = col[k + 1..]
-                    .iter()
-                    .zip(&w[k + 1..])
-                    .map(|(l, v)| l * v)
-                    .sum();
-                w[k] -= dot;
-            }
-            for (&g, v) in node.rows[..ne].iter().zip(w.iter()) {
-                x[g] = *v;
+        forward(top_nodes, x, &mut self.top.local);
+        backward(top_nodes, x, &mut self.top.local);
+        // Backward: each task reads the top's solved rows and writes only its own.
+        {
+            let x = &*x;
+            let _ = run_tasks(worker, &mut jobs, |t, (ws, nodes)| {
+                for &g in own_rows(nodes).chain(top_rows(t, nodes)) {
+                    ws.y[g] = x[g];
+                }
+                backward(nodes, &mut ws.y, &mut ws.local);
+                Ok(())
+            });
+        }
+        for (ws, nodes) in &jobs {
+            for &g in own_rows(nodes) {
+                x[g] = ws.y[g];
             }
         }
         for (new, &old) in sym.fwd.iter().enumerate() {
             rhs[old] = x[new];
+        }
+    }
+}
+
+/// The rows the fronts `nodes` eliminate.
+fn own_rows(nodes: &[NodeFactor]) -> impl Iterator<Item = &usize> {
+    nodes.iter().flat_map(|f| f.rows[..f.ne].iter())
+}
+
+/// The rows task `t` (whose fronts are `nodes`) updates but leaves to the top: those of its
+/// subtrees' contribution blocks.
+fn top_rows<'a>(
+    sym: &'a Symbolic,
+    t: usize,
+    nodes: &'a [NodeFactor],
+) -> impl Iterator<Item = &'a usize> + 'a {
+    let first = sym.task_begin[t];
+    sym.task_roots[t].iter().flat_map(move |&r| {
+        let root = &nodes[r - first];
+        root.rows[root.ne..].iter()
+    })
+}
+
+/// Forward substitution with `L`, then `D⁻¹`, front by front in the given order.
+fn forward(nodes: &[NodeFactor], x: &mut [f64], w: &mut Vec<f64>) {
+    for node in nodes {
+        let nf = node.rows.len();
+        let ne = node.ne;
+        if ne == 0 {
+            continue;
+        }
+        w.clear();
+        w.extend(node.rows.iter().map(|&g| x[g]));
+        for k in 0..ne {
+            let xk = w[k];
+            if xk != 0.0 {
+                let col = &node.l[k * nf..(k + 1) * nf];
+                for i in k + 1..nf {
+                    w[i] -= col[i] * xk;
+                }
+            }
+        }
+        let mut k = 0;
+        while k < ne {
+            let d = node.diag[k];
+            let o = node.off[k];
+            if o != 0.0 {
+                let c = node.diag[k + 1];
+                let det = d * c - o * o;
+                let (p, q) = (w[k], w[k + 1]);
+                w[k] = (c * p - o * q) / det;
+                w[k + 1] = (d * q - o * p) / det;
+                k += 2;
+            } else {
+                w[k] /= d;
+                k += 1;
+            }
+        }
+        for (&g, v) in node.rows.iter().zip(w.iter()) {
+            x[g] = *v;
+        }
+    }
+}
+
+/// Backward substitution with `Lᵀ`, front by front in the reverse of the given order.
+fn backward(nodes: &[NodeFactor], x: &mut [f64], w: &mut Vec<f64>) {
+    for node in nodes.iter().rev() {
+        let nf = node.rows.len();
+        let ne = node.ne;
+        if ne == 0 {
+            continue;
+        }
+        w.clear();
+        w.extend(node.rows.iter().map(|&g| x[g]));
+        for k in (0..ne).rev() {
+            let col = &node.l[k * nf..(k + 1) * nf];
+            let dot: f64 = col[k + 1..]
+                .iter()
+                .zip(&w[k + 1..])
+                .map(|(l, v)| l * v)
+                .sum();
+            w[k] -= dot;
+        }
+        for (&g, v) in node.rows[..ne].iter().zip(w.iter()) {
+            x[g] = *v;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The KKT matrix of a linear optimal-control problem with `steps` stages (states
+    /// `x_k ∈ R²`, controls `u_k`, one parameter `p` in every dynamics constraint
+    /// `x_{k+1} = A_k x_k + B_k u_k + c_k p`), with a positive definite Hessian and `−1e-8`
+    /// on the constraint diagonal: its inertia is `(n, m, 0)`. Like the jump's, its
+    /// assembly tree is two long chains meeting at the root.
+    fn chain_kkt(steps: usize) -> (SymmetricPattern, Vec<f64>, Inertia) {
+        let n = 3 * (steps + 1) + 1;
+        let m = 2 * steps;
+        let p = n - 1;
+        // A deterministic pseudo-random sequence in (−1, 1).
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        };
+        let mut triplets = Vec::new();
+        for i in 0..n {
+            triplets.push((i, i, 5.5 + 4.5 * next()));
+        }
+        for k in 0..=steps {
+            triplets.push((3 * k, 3 * k + 2, 0.1 * next()));
+        }
+        for k in 0..steps {
+            for j in 0..2 {
+                let r = n + 2 * k + j;
+                triplets.push((r, r, -1e-8));
+                triplets.push((r, 3 * (k + 1) + j, 1.0));
+                for i in 0..3 {
+                    triplets.push((r, 3 * k + i, next()));
+                }
+                triplets.push((r, p, next()));
+            }
+        }
+        let entries: Vec<(usize, usize)> = triplets.iter().map(|&(i, j, _)| (i, j)).collect();
+        let (pattern, pos) = SymmetricPattern::from_entries(n + m, &entries);
+        let mut values = vec![0.0; pattern.nnz()];
+        for (&at, &(_, _, v)) in pos.iter().zip(&triplets) {
+            values[at] += v;
+        }
+        let inertia = Inertia {
+            positive: n,
+            negative: m,
+            zero: 0,
+        };
+        (pattern, values, inertia)
+    }
+
+    /// The tree of a long chain is cut into two tasks; run on two threads they give the
+    /// sequential run's factorization and solutions bit for bit (also after the worker has
+    /// parked), with the right inertia and an accurate solve.
+    #[test]
+    fn subtree_tasks_on_two_threads_match_the_sequential_run_bit_for_bit() {
+        let (pattern, values, inertia) = chain_kkt(400);
+        let sequential = MultifrontalParams {
+            parallel_subtrees: false,
+            ..Default::default()
+        };
+        let mut one = Multifrontal::with_params(crate::KktOrdering::Amd, sequential);
+        let mut two = Multifrontal::new(crate::KktOrdering::Amd);
+        // A worker of its own, whatever other tests hold.
+        two.worker = SpinningWorker::start(WORKER_SPIN, false);
+        two.worker_tried = true;
+        let x_true: Vec<f64> = (0..pattern.dim).map(|i| (i % 7) as f64 - 3.0).collect();
+        let mut b = vec![0.0; pattern.dim];
+        pattern.multiply(&values, &x_true, &mut b);
+        for round in 0..2 {
+            let mut solutions = Vec::new();
+            for mf in [&mut one, &mut two] {
+                if round == 0 {
+                    mf.analyze(&pattern).unwrap();
+                }
+                assert_eq!(mf.factorize(&values).unwrap(), inertia);
+                let mut x = b.clone();
+                mf.solve(&mut x).unwrap();
+                solutions.push(x);
+            }
+            assert_eq!(one.subtree_tasks(), (2, false));
+            assert_eq!(two.subtree_tasks(), (2, true));
+            assert_eq!(solutions[0], solutions[1]);
+            let error = solutions[1]
+                .iter()
+                .zip(&x_true)
+                .fold(0.0f64, |e, (x, t)| e.max((x - t).abs()));
+            assert!(error < 1e-8, "error {error:e}");
+            let d1: Vec<f64> = one
+                .numeric
+                .nodes
+                .iter()
+                .flat_map(|f| f.diag.clone())
+                .collect();
+            let d2: Vec<f64> = two
+                .numeric
+                .nodes
+                .iter()
+                .flat_map(|f| f.diag.clone())
+                .collect();
+            assert_eq!(d1, d2);
+            std::thread::sleep(WORKER_SPIN * 2);
         }
     }
 }

@@ -1,0 +1,243 @@
+//! Tree parallelism for the multifrontal factorization: the assembly tree is cut into
+//! disjoint subtrees handed to parallel tasks and a sequential top that holds every ancestor
+//! of them (the "layer L0" of MUMPS; Geist & Ng 1989, "Task scheduling for parallel sparse
+//! Cholesky factorization").
+//!
+//! Starting from the tree's roots, the heaviest candidate subtree is repeatedly replaced by
+//! its children (its own front moving to the top), and after every step the candidates are
+//! packed into the tasks heaviest first, each to the least loaded task (LPT). The cut with
+//! the smallest estimated time — the top's work plus the heaviest task's — is kept, if it
+//! saves enough against doing everything in one sequence. The schedule depends only on the
+//! symbolic structure, never on the number of threads that run it, so the factorization's
+//! arithmetic (and every result) is the same whether the tasks run in parallel or one
+//! after the other.
+
+/// A step of the sequential top, in postorder of the whole tree.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum TopStep {
+    /// Factorize the front at this execution position.
+    Front(usize),
+    /// Take the contribution block a task left for its parent: the `index`-th one task
+    /// `task` produced (its subtrees' roots that have a parent, in their order).
+    Contribution { task: usize, index: usize },
+}
+
+/// The result of [`Schedule::new`]; see the fields of the same names in `Symbolic`.
+pub(super) struct Schedule {
+    pub order: Vec<usize>,
+    pub task_begin: Vec<usize>,
+    pub task_roots: Vec<Vec<usize>>,
+    pub top_plan: Vec<TopStep>,
+}
+
+/// Do not split unless the estimated time drops below this fraction of the sequential one.
+const MIN_SAVING: f64 = 0.8;
+/// Do not split trees with less estimated work than this (in the units of `cost`, about
+/// multiply-adds): below it the threads' hand-over costs more than it saves.
+const MIN_WORK: f64 = 50_000.0;
+/// At most this many subtrees are expanded while looking for a balanced cut.
+const MAX_EXPANSIONS: usize = 256;
+
+impl Schedule {
+    /// The schedule of the assembly tree given by its `postorder` (children before parents,
+    /// subtrees contiguous), `children` and `is_root`, with `cost(s)` the estimated work of
+    /// front `s`, for `n_tasks` tasks. With no worthwhile cut there are no tasks and the top
+    /// is the whole postorder.
+    pub fn new(
+        postorder: &[usize],
+        children: &[Vec<usize>],
+        is_root: &[bool],
+        cost: impl Fn(usize) -> f64,
+        n_tasks: usize,
+    ) -> Schedule {
+        let ns = postorder.len();
+        let mut step_of = vec![0; ns];
+        let mut work = vec![0.0; ns];
+        let mut size = vec![1usize; ns];
+        for (step, &s) in postorder.iter().enumerate() {
+            step_of[s] = step;
+            work[s] += cost(s);
+            size[s] += children[s].iter().map(|&c| size[c]).sum::<usize>();
+            let w = work[s] + children[s].iter().map(|&c| work[c]).sum::<f64>();
+            work[s] = w;
+        }
+        let roots: Vec<usize> = (0..ns).filter(|&s| is_root[s]).collect();
+        let total: f64 = roots.iter().map(|&r| work[r]).sum();
+        let bins = if n_tasks > 1 && total >= MIN_WORK {
+            best_cut(&roots, children, &work, &cost, n_tasks, total)
+        } else {
+            None
+        };
+        let bins = bins.unwrap_or_default();
+        // Execution order: each task's subtrees (in postorder), then the top.
+        let mut order = Vec::with_capacity(ns);
+        let mut task_begin = vec![0];
+        let mut task_roots = Vec::new();
+        let mut in_task = vec![usize::MAX; ns];
+        // For a subtree root: (task, index of its contribution block in the task), if any.
+        let mut handover = vec![None; ns];
+        for (t, bin) in bins.iter().enumerate() {
+            let mut subtree_roots = bin.clone();
+            subtree_roots.sort_unstable_by_key(|&r| step_of[r]);
+            let mut positions = Vec::new();
+            let mut blocks = 0;
+            for &r in &subtree_roots {
+                let first = step_of[r] + 1 - size[r];
+                for &s in &postorder[first..=step_of[r]] {
+                    in_task[s] = t;
+                    order.push(s);
+                }
+                positions.push(order.len() - 1);
+                if !is_root[r] {
+                    handover[r] = Some((t, blocks));
+                    blocks += 1;
+                }
+            }
+            task_roots.push(positions);
+            task_begin.push(order.len());
+        }
+        let mut top_plan = Vec::new();
+        for &s in postorder {
+            if in_task[s] == usize::MAX {
+                top_plan.push(TopStep::Front(order.len()));
+                order.push(s);
+            } else if let Some((task, index)) = handover[s] {
+                top_plan.push(TopStep::Contribution { task, index });
+            }
+        }
+        Schedule {
+            order,
+            task_begin,
+            task_roots,
+            top_plan,
+        }
+    }
+}
+
+/// The subtree roots of each task for the best cut found, or `None` if no cut saves enough.
+fn best_cut(
+    roots: &[usize],
+    children: &[Vec<usize>],
+    work: &[f64],
+    cost: &impl Fn(usize) -> f64,
+    n_tasks: usize,
+    total: f64,
+) -> Option<Vec<Vec<usize>>> {
+    let mut candidates = roots.to_vec();
+    let mut top_work = 0.0;
+    let mut best: Option<(f64, Vec<Vec<usize>>)> = None;
+    // Heaviest first; ties by index, so the cut is deterministic.
+    let heavier = |a: &usize, b: &usize| work[*b].total_cmp(&work[*a]).then(a.cmp(b));
+    for _ in 0..MAX_EXPANSIONS {
+        candidates.sort_unstable_by(heavier);
+        let mut load = vec![0.0f64; n_tasks];
+        let mut bins = vec![Vec::new(); n_tasks];
+        for &s in &candidates {
+            let t = (0..n_tasks)
+                .min_by(|&a, &b| load[a].total_cmp(&load[b]))
+                .unwrap_or(0);
+            load[t] += work[s];
+            bins[t].push(s);
+        }
+        let estimate = top_work + load.iter().fold(0.0f64, |m, &l| m.max(l));
+        if best.as_ref().is_none_or(|(e, _)| estimate < *e) {
+            best = Some((estimate, bins));
+        }
+        let heaviest = candidates[0];
+        if children[heaviest].is_empty() {
+            break;
+        }
+        candidates.swap_remove(0);
+        candidates.extend_from_slice(&children[heaviest]);
+        top_work += cost(heaviest);
+    }
+    best.filter(|(estimate, _)| *estimate <= MIN_SAVING * total)
+        .map(|(_, bins)| bins)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two chains of equal work under a root: one task per chain, the root on top; the top
+    /// plan factorizes the root after taking both chains' contribution blocks.
+    #[test]
+    fn splits_two_equal_chains_under_a_root() {
+        // 0 <- 1 <- 2 (chain a), 3 <- 4 <- 5 (chain b), both under 6.
+        let children = vec![
+            vec![],
+            vec![0],
+            vec![1],
+            vec![],
+            vec![3],
+            vec![4],
+            vec![2, 5],
+        ];
+        let is_root = [false, false, false, false, false, false, true];
+        let postorder = [0, 1, 2, 3, 4, 5, 6];
+        let s = Schedule::new(&postorder, &children, &is_root, |_| 1e5, 2);
+        assert_eq!(s.task_begin, vec![0, 3, 6]);
+        let mut tasks: Vec<Vec<usize>> = (0..2)
+            .map(|t| s.order[s.task_begin[t]..s.task_begin[t + 1]].to_vec())
+            .collect();
+        tasks.sort();
+        assert_eq!(tasks, vec![vec![0, 1, 2], vec![3, 4, 5]]);
+        assert_eq!(s.order[6], 6);
+        assert_eq!(s.task_roots.iter().map(|r| r.len()).sum::<usize>(), 2);
+        let blocks = s
+            .top_plan
+            .iter()
+            .filter(|p| matches!(p, TopStep::Contribution { .. }))
+            .count();
+        assert_eq!(blocks, 2);
+        assert_eq!(s.top_plan.last(), Some(&TopStep::Front(6)));
+    }
+
+    /// A single chain cannot be split (no cut saves 20 %), and neither can a small tree or
+    /// one task: everything is the top, in postorder.
+    #[test]
+    fn chains_small_trees_and_one_task_are_not_split() {
+        let children = vec![vec![], vec![0], vec![1]];
+        let is_root = [false, false, true];
+        let postorder = [0, 1, 2];
+        let sequential = |s: &Schedule| {
+            s.task_begin == vec![0]
+                && s.order == vec![0, 1, 2]
+                && s.top_plan == vec![TopStep::Front(0), TopStep::Front(1), TopStep::Front(2)]
+        };
+        assert!(sequential(&Schedule::new(
+            &postorder,
+            &children,
+            &is_root,
+            |_| 1e5,
+            2
+        )));
+        let two = vec![vec![], vec![], vec![0, 1]];
+        assert!(sequential(&Schedule::new(
+            &postorder,
+            &two,
+            &is_root,
+            |_| 10.0,
+            2
+        )));
+        assert!(sequential(&Schedule::new(
+            &postorder,
+            &two,
+            &is_root,
+            |_| 1e5,
+            1
+        )));
+    }
+
+    /// Two disconnected trees go to two tasks with no top at all; their roots hand over
+    /// no contribution block.
+    #[test]
+    fn separate_trees_need_no_top() {
+        let children = vec![vec![], vec![0], vec![], vec![2]];
+        let is_root = [false, true, false, true];
+        let postorder = [0, 1, 2, 3];
+        let s = Schedule::new(&postorder, &children, &is_root, |_| 1e5, 2);
+        assert_eq!(s.task_begin, vec![0, 2, 4]);
+        assert!(s.top_plan.is_empty());
+    }
+}
