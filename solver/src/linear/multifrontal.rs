@@ -62,6 +62,10 @@ const WORKER_SPIN: std::time::Duration = std::time::Duration::from_millis(2);
 /// Estimated fixed cost of a front (assembly, bookkeeping) in multiply-adds, for the cut.
 const FRONT_OVERHEAD: f64 = 64.0;
 
+/// Fronts of at most this many rows are zeroed whole (one call) rather than column by
+/// column: most of the jump's 1 100 fronts have fewer than 10 rows.
+const SMALL_FRONT: usize = 16;
+
 /// Bunch–Kaufman's α = (1 + √17)/8, minimizing the element growth bound.
 const BK_ALPHA: f64 = 0.640_388_203_202_208;
 
@@ -196,6 +200,8 @@ struct Workspace {
     child_pos: Vec<usize>,
     /// Pivots this sequence delayed in the last factorization.
     delayed: usize,
+    /// Inertia of the pivots this sequence eliminated in the last factorization.
+    inertia: Inertia,
     /// A task's own copy of the solution vector during a solve (only the rows it touches).
     y: Vec<f64>,
     local: Vec<f64>,
@@ -885,6 +891,7 @@ impl Workspace {
         self.cb_rows.clear();
         self.cb_values.clear();
         self.delayed = 0;
+        self.inertia = Inertia::default();
     }
 
     /// Factorizes the fronts `order[first..]` into `nodes` (one per front, in order);
@@ -933,8 +940,52 @@ impl Workspace {
         s: usize,
         node: &mut NodeFactor,
     ) -> Result<(), LinearSolverError> {
+        let nfs = self.assemble(sym, values, s, &mut node.rows);
+        let nf = node.rows.len();
+        node.diag.clear();
+        node.off.clear();
+        let ne = factor_front(
+            &mut self.front,
+            &mut node.rows,
+            nf,
+            nfs,
+            u,
+            sym.is_root[s],
+            &mut node.diag,
+            &mut node.off,
+        );
+        for &g in node.rows.iter() {
+            self.pos[g] = usize::MAX;
+        }
+        let ne = ne?;
+        if sym.is_root[s] && ne < nfs {
+            return Err(LinearSolverError::Singular);
+        }
+        let inertia = block_inertia(&node.diag, &node.off).ok_or(LinearSolverError::Singular)?;
+        self.inertia.positive += inertia.positive;
+        self.inertia.negative += inertia.negative;
+        self.delayed += nfs - ne;
+        update_contribution(&mut self.front, &mut self.work, nf, nfs, node, ne);
+        if !sym.is_root[s] {
+            self.push_contribution(&node.rows, nfs, ne);
+        }
+        node.ne = ne;
+        node.l.clear();
+        node.l.extend_from_slice(&self.front[..ne * nf]);
+        Ok(())
+    }
+
+    /// Builds front `s` in `front` (`rows` its global rows; `pos` maps them back) from the
+    /// original entries of its columns and its children's contribution blocks, which it pops
+    /// off the stack. Returns the number of fully summed rows (delayed, then own columns).
+    fn assemble(
+        &mut self,
+        sym: &Symbolic,
+        values: &[f64],
+        s: usize,
+        rows: &mut Vec<usize>,
+    ) -> usize {
         let kids = self.stack.len() - sym.n_children[s];
-        let rows = &mut node.rows;
         rows.clear();
         for cb in &self.stack[kids..] {
             rows.extend_from_slice(&self.cb_rows[cb.row_start..cb.row_start + cb.n_delayed]);
@@ -953,8 +1004,12 @@ impl Workspace {
         if front.len() < nf * nf {
             front.resize(nf * nf, 0.0);
         }
-        for c in 0..nf {
-            front[c * nf + c..(c + 1) * nf].fill(0.0);
+        if nf <= SMALL_FRONT {
+            front[..nf * nf].fill(0.0);
+        } else {
+            for c in 0..nf {
+                front[c * nf + c..(c + 1) * nf].fill(0.0);
+            }
         }
         // Original entries of the supernode's columns (local row >= local column).
         for c in b..e {
@@ -1000,116 +1055,107 @@ impl Workspace {
                 front[c + r * nf] = front[r + c * nf];
             }
         }
-        node.diag.clear();
-        node.off.clear();
-        let ne = factor_front(
-            front,
-            rows,
-            nf,
-            nfs,
-            u,
-            sym.is_root[s],
-            &mut node.diag,
-            &mut node.off,
+        nfs
+    }
+
+    /// Pushes the front's contribution block for its parent: the rows `rows[ne..]` (the
+    /// delayed pivots first) and the lower triangle of `front` below the pivots.
+    fn push_contribution(&mut self, rows: &[usize], nfs: usize, ne: usize) {
+        let nf = rows.len();
+        let m = nf - ne;
+        self.stack.push(Contribution {
+            row_start: self.cb_rows.len(),
+            value_start: self.cb_values.len(),
+            m,
+            n_delayed: nfs - ne,
+        });
+        self.cb_rows.extend_from_slice(&rows[ne..]);
+        for q in 0..m {
+            let src = &self.front[(ne + q) * nf + ne..(ne + q + 1) * nf];
+            self.cb_values.extend_from_slice(&src[q..]);
+        }
+    }
+}
+
+/// The Schur complement of the contribution block: `C -= L₂ D L₂ᵀ` (lower triangle), with
+/// `L₂` the rows below the fully summed ones of the `ne` eliminated columns of the `nf × nf`
+/// `front`, and `D` the front's pivots in `node`.
+fn update_contribution(
+    front: &mut [f64],
+    work: &mut Vec<f64>,
+    nf: usize,
+    nfs: usize,
+    node: &NodeFactor,
+    ne: usize,
+) {
+    let nc = nf - nfs;
+    if nc == 0 || ne == 0 {
+        return;
+    }
+    // W = L₂ D.
+    work.clear();
+    work.resize(nc * ne, 0.0);
+    let (l_part, c_part) = front.split_at_mut(nfs * nf);
+    let mut k = 0;
+    while k < ne {
+        let d = node.diag[k];
+        let o = node.off[k];
+        if o != 0.0 {
+            let d2 = node.diag[k + 1];
+            for i in 0..nc {
+                let (x, y) = (l_part[nfs + i + k * nf], l_part[nfs + i + (k + 1) * nf]);
+                work[i + k * nc] = d * x + o * y;
+                work[i + (k + 1) * nc] = o * x + d2 * y;
+            }
+            k += 2;
+        } else {
+            for i in 0..nc {
+                work[i + k * nc] = d * l_part[nfs + i + k * nf];
+            }
+            k += 1;
+        }
+    }
+    if nc * nc * ne >= DENSE_PRODUCT_MIN {
+        let l2 = MatRef::from_column_major_slice_with_stride(&l_part[nfs..], nc, ne, nf);
+        let w = MatRef::from_column_major_slice(work, nc, ne);
+        let c = MatMut::from_column_major_slice_with_stride_mut(&mut c_part[nfs..], nc, nc, nf);
+        tri_matmul(
+            c,
+            BlockStructure::TriangularLower,
+            Accum::Add,
+            w,
+            BlockStructure::Rectangular,
+            l2.transpose(),
+            BlockStructure::Rectangular,
+            -1.0,
+            Par::Seq,
         );
-        for &g in rows.iter() {
-            self.pos[g] = usize::MAX;
-        }
-        let ne = ne?;
-        if sym.is_root[s] && ne < nfs {
-            return Err(LinearSolverError::Singular);
-        }
-        self.delayed += nfs - ne;
-        // Schur complement of the contribution block: C -= L₂ D L₂ᵀ (lower triangle).
-        let nc = nf - nfs;
-        if nc > 0 && ne > 0 {
-            let work = &mut self.work;
-            work.clear();
-            work.resize(nc * ne, 0.0);
-            let (l_part, c_part) = front.split_at_mut(nfs * nf);
-            let mut k = 0;
-            while k < ne {
-                let d = node.diag[k];
-                let o = node.off[k];
-                if o != 0.0 {
-                    let d2 = node.diag[k + 1];
-                    for i in 0..nc {
-                        let (x, y) = (l_part[nfs + i + k * nf], l_part[nfs + i + (k + 1) * nf]);
-                        work[i + k * nc] = d * x + o * y;
-                        work[i + (k + 1) * nc] = o * x + d2 * y;
-                    }
-                    k += 2;
-                } else {
-                    for i in 0..nc {
-                        work[i + k * nc] = d * l_part[nfs + i + k * nf];
-                    }
-                    k += 1;
+        return;
+    }
+    // Small blocks: plain column updates (faer's product has a fixed cost), two pivots per
+    // pass over a column.
+    for q in 0..nc {
+        let col = &mut c_part[q * nf + nfs + q..(q + 1) * nf];
+        let l_at = |k: usize| &l_part[k * nf + nfs + q..(k + 1) * nf];
+        let mut k = 0;
+        while k + 1 < ne {
+            let (f0, f1) = (work[q + k * nc], work[q + (k + 1) * nc]);
+            if f0 != 0.0 || f1 != 0.0 {
+                let (l0, l1) = (l_at(k), l_at(k + 1));
+                for ((c, a), b) in col.iter_mut().zip(l0).zip(l1) {
+                    *c -= a * f0 + b * f1;
                 }
             }
-            if nc * nc * ne >= DENSE_PRODUCT_MIN {
-                let l2 = MatRef::from_column_major_slice_with_stride(&l_part[nfs..], nc, ne, nf);
-                let w = MatRef::from_column_major_slice(work, nc, ne);
-                let c =
-                    MatMut::from_column_major_slice_with_stride_mut(&mut c_part[nfs..], nc, nc, nf);
-                tri_matmul(
-                    c,
-                    BlockStructure::TriangularLower,
-                    Accum::Add,
-                    w,
-                    BlockStructure::Rectangular,
-                    l2.transpose(),
-                    BlockStructure::Rectangular,
-                    -1.0,
-                    Par::Seq,
-                );
-            } else {
-                // Small blocks: plain column updates (faer's product has a fixed cost).
-                // Two pivots per pass over a column.
-                for q in 0..nc {
-                    let col = &mut c_part[q * nf + nfs + q..(q + 1) * nf];
-                    let l_at = |k: usize| &l_part[k * nf + nfs + q..(k + 1) * nf];
-                    let mut k = 0;
-                    while k + 1 < ne {
-                        let (f0, f1) = (work[q + k * nc], work[q + (k + 1) * nc]);
-                        if f0 != 0.0 || f1 != 0.0 {
-                            let (l0, l1) = (l_at(k), l_at(k + 1));
-                            for ((c, a), b) in col.iter_mut().zip(l0).zip(l1) {
-                                *c -= a * f0 + b * f1;
-                            }
-                        }
-                        k += 2;
-                    }
-                    if k < ne {
-                        let f = work[q + k * nc];
-                        if f != 0.0 {
-                            for (c, l) in col.iter_mut().zip(l_at(k)) {
-                                *c -= l * f;
-                            }
-                        }
-                    }
+            k += 2;
+        }
+        if k < ne {
+            let f = work[q + k * nc];
+            if f != 0.0 {
+                for (c, l) in col.iter_mut().zip(l_at(k)) {
+                    *c -= l * f;
                 }
             }
         }
-        // The contribution block for the parent: delayed pivots first, then the rest.
-        if !sym.is_root[s] {
-            let m = nf - ne;
-            let cb = Contribution {
-                row_start: self.cb_rows.len(),
-                value_start: self.cb_values.len(),
-                m,
-                n_delayed: nfs - ne,
-            };
-            self.cb_rows.extend_from_slice(&rows[ne..]);
-            for q in 0..m {
-                let src = &front[(ne + q) * nf + ne..(ne + q + 1) * nf];
-                self.cb_values.extend_from_slice(&src[q..]);
-            }
-            self.stack.push(cb);
-        }
-        node.ne = ne;
-        node.l.clear();
-        node.l.extend_from_slice(&front[..ne * nf]);
-        Ok(())
     }
 }
 
@@ -1184,12 +1230,10 @@ impl Numeric {
         }
         result?;
         self.delayed = top.delayed + self.tasks.iter().map(|w| w.delayed).sum::<usize>();
-        let mut inertia = Inertia::default();
-        for node in &self.nodes {
-            let i = block_inertia(&node.diag, &node.off).ok_or(LinearSolverError::Singular)?;
-            inertia.positive += i.positive;
-            inertia.negative += i.negative;
-            inertia.zero += i.zero;
+        let mut inertia = top.inertia;
+        for ws in &self.tasks {
+            inertia.positive += ws.inertia.positive;
+            inertia.negative += ws.inertia.negative;
         }
         Ok(inertia)
     }

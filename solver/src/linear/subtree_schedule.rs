@@ -144,7 +144,11 @@ fn best_cut(
             best = Some((estimate, bins));
         }
         let heaviest = candidates[0];
-        if children[heaviest].is_empty() {
+        // Every later cut keeps at least the top's work and spreads at most the rest evenly:
+        // once that bound reaches the best estimate, no further expansion can win.
+        let top_after = top_work + cost(heaviest);
+        let bound = top_after + (total - top_after) / n_tasks as f64;
+        if children[heaviest].is_empty() || best.as_ref().is_some_and(|(e, _)| bound >= *e) {
             break;
         }
         candidates.swap_remove(0);
