@@ -38,6 +38,9 @@ pub struct BenchRow {
     /// Building the NLP and the static guess (s).
     pub setup: f64,
     pub ours: Timing,
+    /// The same solves with the factorization on one thread (`parallel_factorization =
+    /// false`): the baseline of the parallel subtree tasks, measured in the same run.
+    pub one_thread: Timing,
     /// IPOPT on the same NLP and start (only with `--vs-ipopt`).
     pub ipopt: Option<Timing>,
 }
@@ -113,11 +116,18 @@ pub fn measure(
         let settings = crate::solve::settings(&c.solver);
         let solver = Solver::new(settings.clone()).map_err(|e| JumpError::Solver(e.to_string()))?;
         let ours = time(&jump, repeat, || jump.solve_from(&solver, &x0, None));
+        let sequential = Settings {
+            parallel_factorization: false,
+            ..settings.clone()
+        };
+        let sequential = Solver::new(sequential).map_err(|e| JumpError::Solver(e.to_string()))?;
+        let one_thread = time(&jump, repeat, || jump.solve_from(&sequential, &x0, None));
         let ipopt = vs_ipopt.then(|| time(&jump, repeat, || ipopt_solve(&jump, &x0, &settings)));
         rows.push(BenchRow {
             model: model.into(),
             setup,
             ours,
+            one_thread,
             ipopt,
         });
     }
@@ -171,6 +181,31 @@ pub fn format_rows(rows: &[BenchRow], repeat: usize) -> String {
             s.factorization,
             s.wall - s.evaluation - s.factorization,
             s.distance
+        );
+    }
+    let _ = writeln!(
+        o,
+        "\nthe same solves with the factorization on one thread (ratio = default / one thread)"
+    );
+    for r in rows {
+        let (two, one) = (&r.ours, &r.one_thread);
+        let same = two.iterations == one.iterations && two.distance == one.distance;
+        let _ = writeln!(
+            o,
+            "{:<8} wall {:.4} s against {:.4} s (ratio {:.3}), factorization {:.4} s against \
+             {:.4} s (ratio {:.3}), {}",
+            r.model,
+            two.wall,
+            one.wall,
+            two.wall / one.wall,
+            two.factorization,
+            one.factorization,
+            two.factorization / one.factorization,
+            if same {
+                "same iterations and D"
+            } else {
+                "DIFFERENT iterations or D"
+            }
         );
     }
     if rows.iter().any(|r| r.ipopt.is_some()) {

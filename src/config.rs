@@ -239,6 +239,10 @@ pub struct SolverConfig {
     /// The objective's form for the solver: `"log"` (`-w (ln v_cx + ln v_cz)`) or `"product"`
     /// (`-v_cx v_cz`); same maximizers ([`ObjectiveForm`]). Default `"log"`.
     pub objective: ObjectiveForm,
+    /// Run the factorization's two independent subtree tasks on two threads when a core is
+    /// free (never inside sweeps or multi-start, which already use the cores); results are
+    /// bit-identical either way. Default true.
+    pub parallel_factorization: bool,
 }
 
 impl Default for SolverConfig {
@@ -250,6 +254,7 @@ impl Default for SolverConfig {
             print_level: 0,
             inertia_free: false,
             objective: ObjectiveForm::Log,
+            parallel_factorization: true,
         }
     }
 }

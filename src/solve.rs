@@ -21,6 +21,7 @@ pub fn settings(c: &SolverConfig) -> Settings {
         max_wall_time: c.max_wall_time,
         print_level: c.print_level,
         inertia_free: c.inertia_free,
+        parallel_factorization: c.parallel_factorization,
         ..Settings::default()
     }
 }

@@ -32,6 +32,9 @@ fn bench_rows_are_the_static_guess_runs_they_time() {
         }
         assert!(r.ours.evaluation + r.ours.factorization <= r.ours.wall);
         assert!(r.ipopt.is_none());
+        // The factorization on one thread is the same arithmetic.
+        assert_eq!(r.one_thread.iterations, r.ours.iterations, "{}", r.model);
+        assert_eq!(r.one_thread.distance, r.ours.distance, "{}", r.model);
     }
     let text = spinejump::bench::format_rows(&rows, 1);
     assert!(text.contains("rigid") && text.contains("hybrid") && !text.contains("IPOPT"));

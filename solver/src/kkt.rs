@@ -75,7 +75,9 @@ impl Kkt {
         let hess_pos = pos[..nh].to_vec();
         let jac_pos = pos[nh..nh + nj].to_vec();
         let diag_pos = pos[nh + nj..].to_vec();
-        let mut solver = settings.linear_solver.build(settings.kkt_ordering);
+        let mut solver = settings
+            .linear_solver
+            .build_with(settings.kkt_ordering, settings.parallel_factorization);
         let t = Instant::now();
         solver.analyze(&pattern)?;
         let values = vec![0.0; pattern.nnz()];

@@ -238,6 +238,11 @@ pub struct Settings {
     /// multifrontal LDLᵀ with threshold pivoting on the equilibrated matrix,
     /// [`LinearSolverKind::Multifrontal`]; see `solver/README.md` for the measurements).
     pub linear_solver: LinearSolverKind,
+    /// Let the multifrontal factorization run the two independent parts of its assembly
+    /// tree on this thread and a second one that spins between jobs, when the machine has
+    /// a spare core and the solve does not run inside a rayon job (a sweep or multi-start
+    /// already keeps the cores busy). Every result is bit-identical either way. Default true.
+    pub parallel_factorization: bool,
     /// Minimum number of iterative refinement steps per solve (IPOPT `min_refinement_steps`, 1).
     pub min_refinement_steps: usize,
     /// Maximum number of iterative refinement steps per solve (IPOPT `max_refinement_steps`,
@@ -321,6 +326,7 @@ impl Default for Settings {
             inertia_free_tol: 0.0,
             kkt_ordering: KktOrdering::Amd,
             linear_solver: LinearSolverKind::Multifrontal,
+            parallel_factorization: true,
             min_refinement_steps: 1,
             max_refinement_steps: 10,
             residual_ratio_max: 1e-10,

@@ -159,13 +159,25 @@ pub enum LinearSolverKind {
 pub const RUIZ_SWEEPS: usize = 3;
 
 impl LinearSolverKind {
-    /// A fresh solver of this kind with the given fill-reducing ordering.
+    /// A fresh solver of this kind with the given fill-reducing ordering (the multifrontal
+    /// kinds with their parallel subtree tasks, see [`Self::build_with`]).
     pub fn build(self, ordering: crate::KktOrdering) -> Box<dyn LinearSolver> {
+        self.build_with(ordering, true)
+    }
+
+    /// A fresh solver of this kind; `parallel` sets the multifrontal kinds'
+    /// [`MultifrontalParams::parallel_subtrees`] (results are the same either way).
+    pub fn build_with(self, ordering: crate::KktOrdering, parallel: bool) -> Box<dyn LinearSolver> {
+        let multifrontal = || {
+            let params = MultifrontalParams {
+                parallel_subtrees: parallel,
+                ..Default::default()
+            };
+            Multifrontal::with_params(ordering, params)
+        };
         match self {
-            LinearSolverKind::Multifrontal => {
-                Box::new(Scaled::new(Multifrontal::new(ordering), RUIZ_SWEEPS))
-            }
-            LinearSolverKind::MultifrontalUnscaled => Box::new(Multifrontal::new(ordering)),
+            LinearSolverKind::Multifrontal => Box::new(Scaled::new(multifrontal(), RUIZ_SWEEPS)),
+            LinearSolverKind::MultifrontalUnscaled => Box::new(multifrontal()),
             LinearSolverKind::FaerLdlt => Box::new(FaerLdlt::new(ordering)),
             LinearSolverKind::ScaledFaerLdlt => {
                 Box::new(Scaled::new(FaerLdlt::new(ordering), RUIZ_SWEEPS))
