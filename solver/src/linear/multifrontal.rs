@@ -733,7 +733,7 @@ fn threshold_test(front: &[f64], nf: usize, nfs: usize, k: usize, j: usize, u: f
             }
         }
     }
-    let rest = col[nfs..].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let rest = max_abs(&col[nfs..]);
     let gamma = ar.max(rest);
     let ajj = col[j].abs();
     if gamma == 0.0 && ajj == 0.0 {
@@ -745,6 +745,28 @@ fn threshold_test(front: &[f64], nf: usize, nfs: usize, k: usize, j: usize, u: f
     } else {
         Test::Fail
     }
+}
+
+/// The largest magnitude in `v` (0 if empty), exact, with four independent running maxima:
+/// a single one is a chain of dependent comparisons, and these scans over the fronts'
+/// columns are a fifth of the factorization. The entries are finite (checked on input).
+fn max_abs(v: &[f64]) -> f64 {
+    let mut m = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for (m, x) in m.iter_mut().zip(c) {
+            let a = x.abs();
+            if a > *m {
+                *m = a;
+            }
+        }
+    }
+    let mut best = m[0].max(m[1]).max(m[2].max(m[3]));
+    for x in tail {
+        best = best.max(x.abs());
+    }
+    best
 }
 
 /// MA57's 2×2 test for the pivot `(j, r)` at step `k`; `gj` is the largest magnitude in
@@ -765,12 +787,10 @@ fn two_by_two_passes(
         return false;
     }
     let col_r = &front[at(0, r)..at(nf, r)];
-    let mut gr = 0.0f64;
-    for (i, v) in col_r.iter().enumerate().skip(k) {
-        if i != j && i != r {
-            gr = gr.max(v.abs());
-        }
-    }
+    let (lo, hi) = (j.min(r), j.max(r));
+    let gr = max_abs(&col_r[k..lo])
+        .max(max_abs(&col_r[lo + 1..hi]))
+        .max(max_abs(&col_r[hi + 1..]));
     let adet = det.abs();
     (c.abs() * gj + b.abs() * gr) * u <= adet && (b.abs() * gj + a.abs() * gr) * u <= adet
 }
