@@ -26,6 +26,8 @@
 //! column that is exactly zero, a pivot below [`ZERO_PIVOT`] in magnitude, or a non-finite
 //! value make the factorization report [`LinearSolverError::Singular`].
 
+use std::ops::Range;
+
 use faer::linalg::matmul::triangular::{matmul as tri_matmul, BlockStructure};
 use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
@@ -1031,14 +1033,7 @@ impl Workspace {
                 front[c * nf + c..(c + 1) * nf].fill(0.0);
             }
         }
-        // Original entries of the supernode's columns (local row >= local column).
-        for c in b..e {
-            let lc = self.pos[c];
-            for k in sym.a_ptr[c]..sym.a_ptr[c + 1] {
-                let lr = self.pos[sym.a_row[k]];
-                front[lr + lc * nf] += values[sym.a_src[k]];
-            }
-        }
+        add_original_entries(front, nf, &self.pos, sym, b..e, values);
         // Extend-add of the children's contribution blocks into the lower triangle.
         // A child's rows map to increasing positions of the parent (its delayed pivots into
         // the parent's delayed block in order, the rest ascending like the parent's rows), so
@@ -1053,15 +1048,7 @@ impl Workspace {
                     .map(|&g| self.pos[g]),
             );
             debug_assert!(local.windows(2).all(|w| w[0] < w[1]));
-            let mut values = &self.cb_values[cb.value_start..];
-            for q in 0..m {
-                let (column, rest) = values.split_at(m - q);
-                let target = &mut front[local[q] * nf..];
-                for (&lp, v) in local[q..].iter().zip(column) {
-                    target[lp] += v;
-                }
-                values = rest;
-            }
+            extend_add(front, nf, local, &self.cb_values[cb.value_start..]);
         }
         // The children's blocks are consumed: pop them (they are on top of the stack).
         if let Some(first) = self.stack.get(kids).copied() {
@@ -1094,6 +1081,41 @@ impl Workspace {
             let src = &self.front[(ne + q) * nf + ne..(ne + q + 1) * nf];
             self.cb_values.extend_from_slice(&src[q..]);
         }
+    }
+}
+
+/// Adds the original entries of the columns `cols` (permuted numbering) to the lower
+/// triangle of the `nf × nf` `front`, whose rows are at `pos` of their global indices.
+/// (The loops over slices handed in as arguments keep the compiler from reloading the
+/// vectors' headers at every entry, as it must through `&mut self`.)
+fn add_original_entries(
+    front: &mut [f64],
+    nf: usize,
+    pos: &[usize],
+    sym: &Symbolic,
+    cols: Range<usize>,
+    values: &[f64],
+) {
+    for c in cols {
+        let column = &mut front[pos[c] * nf..];
+        let range = sym.a_ptr[c]..sym.a_ptr[c + 1];
+        for (&row, &src) in sym.a_row[range.clone()].iter().zip(&sym.a_src[range]) {
+            column[pos[row]] += values[src];
+        }
+    }
+}
+
+/// Adds a child's contribution block (its lower triangle packed by columns in `values`,
+/// its rows at the increasing positions `local` of the parent) to the parent's `front`.
+fn extend_add(front: &mut [f64], nf: usize, local: &[usize], mut values: &[f64]) {
+    let m = local.len();
+    for q in 0..m {
+        let (column, rest) = values.split_at(m - q);
+        let target = &mut front[local[q] * nf..];
+        for (&lp, v) in local[q..].iter().zip(column) {
+            target[lp] += v;
+        }
+        values = rest;
     }
 }
 
@@ -1152,8 +1174,24 @@ fn update_contribution(
         );
         return;
     }
-    // Small blocks: plain column updates (faer's product has a fixed cost), two pivots per
-    // pass over a column.
+    // Small blocks: plain column updates (faer's product has a fixed cost).
+    subtract_products(c_part, l_part, work, nf, nfs, ne);
+}
+
+/// `C -= W L₂ᵀ` column by column (two pivots per pass over a column), for the contribution
+/// block `C` in `c_part` (rows and columns from `nfs` on) and `L₂` in `l_part`, `W` being
+/// `nc × ne` in `work`. A function of its own so that the compiler knows `C` and `L₂` do not
+/// overlap: the short inner loops then run without run-time overlap checks.
+#[inline(never)]
+fn subtract_products(
+    c_part: &mut [f64],
+    l_part: &[f64],
+    work: &[f64],
+    nf: usize,
+    nfs: usize,
+    ne: usize,
+) {
+    let nc = nf - nfs;
     for q in 0..nc {
         let col = &mut c_part[q * nf + nfs + q..(q + 1) * nf];
         let l_at = |k: usize| &l_part[k * nf + nfs + q..(k + 1) * nf];
