@@ -206,6 +206,10 @@ struct Workspace {
     inertia: Inertia,
     /// A task's own copy of the solution vector during a solve (only the rows it touches).
     y: Vec<f64>,
+    /// The rows a task's fronts eliminate, and the top's rows they update (see
+    /// [`Workspace::record_rows`]).
+    own_rows: Vec<usize>,
+    top_rows: Vec<usize>,
     local: Vec<f64>,
 }
 
@@ -937,6 +941,23 @@ impl Workspace {
         result
     }
 
+    /// Records the rows a task's solves touch (its fronts `nodes`, the first at execution
+    /// position `first`, with the subtree roots `roots`): those its fronts eliminate, and
+    /// those of its subtrees' contribution blocks, which it updates but leaves to the top
+    /// (each once, though a row can border several subtrees).
+    fn record_rows(&mut self, nodes: &[NodeFactor], first: usize, roots: &[usize]) {
+        self.own_rows.clear();
+        self.own_rows
+            .extend(nodes.iter().flat_map(|f| f.rows[..f.ne].iter()));
+        self.top_rows.clear();
+        for &r in roots {
+            let root = &nodes[r - first];
+            self.top_rows.extend_from_slice(&root.rows[root.ne..]);
+        }
+        self.top_rows.sort_unstable();
+        self.top_rows.dedup();
+    }
+
     /// Pushes a copy of the `index`-th contribution block on `other`'s stack onto this one.
     fn take_contribution(&mut self, other: &Workspace, index: usize) {
         let cb = other.stack[index];
@@ -1269,7 +1290,10 @@ impl Numeric {
         let mut jobs: Vec<(&mut Workspace, &mut [NodeFactor])> =
             self.tasks.iter_mut().zip(task_nodes).collect();
         run_tasks(worker, &mut jobs, |t, (ws, nodes)| {
-            ws.factor_fronts(sym, values, u, sym.task_begin[t], nodes)
+            let first = sym.task_begin[t];
+            ws.factor_fronts(sym, values, u, first, nodes)?;
+            ws.record_rows(nodes, first, &sym.task_roots[t]);
+            Ok(())
         })?;
         let top = &mut self.top;
         top.reset(sym.n);
@@ -1309,29 +1333,27 @@ impl Numeric {
             .iter_mut()
             .zip(task_nodes.into_iter().map(|t| &*t))
             .collect();
-        let top_rows = |t, nodes| top_rows(sym, t, nodes);
         // Forward: each task starts from its own rows of `x` and zeros in the top's rows.
         {
             let x = &*x;
-            let _ = run_tasks(worker, &mut jobs, |t, (ws, nodes)| {
+            let _ = run_tasks(worker, &mut jobs, |_, (ws, nodes)| {
                 ws.y.resize(sym.n, 0.0);
-                for &g in own_rows(nodes) {
+                for &g in &ws.own_rows {
                     ws.y[g] = x[g];
                 }
-                for &g in top_rows(t, nodes) {
+                for &g in &ws.top_rows {
                     ws.y[g] = 0.0;
                 }
                 forward(nodes, &mut ws.y, &mut ws.local);
                 Ok(())
             });
         }
-        for (t, (ws, nodes)) in jobs.iter_mut().enumerate() {
-            for &g in own_rows(nodes) {
+        for (ws, _) in &jobs {
+            for &g in &ws.own_rows {
                 x[g] = ws.y[g];
             }
-            // A row can border several of the task's subtrees: add it once.
-            for &g in top_rows(t, nodes) {
-                x[g] += std::mem::take(&mut ws.y[g]);
+            for &g in &ws.top_rows {
+                x[g] += ws.y[g];
             }
         }
         forward(top_nodes, x, &mut self.top.local);
@@ -1339,16 +1361,16 @@ impl Numeric {
         // Backward: each task reads the top's solved rows and writes only its own.
         {
             let x = &*x;
-            let _ = run_tasks(worker, &mut jobs, |t, (ws, nodes)| {
-                for &g in own_rows(nodes).chain(top_rows(t, nodes)) {
+            let _ = run_tasks(worker, &mut jobs, |_, (ws, nodes)| {
+                for &g in ws.own_rows.iter().chain(&ws.top_rows) {
                     ws.y[g] = x[g];
                 }
                 backward(nodes, &mut ws.y, &mut ws.local);
                 Ok(())
             });
         }
-        for (ws, nodes) in &jobs {
-            for &g in own_rows(nodes) {
+        for (ws, _) in &jobs {
+            for &g in &ws.own_rows {
                 x[g] = ws.y[g];
             }
         }
@@ -1356,25 +1378,6 @@ impl Numeric {
             rhs[old] = x[new];
         }
     }
-}
-
-/// The rows the fronts `nodes` eliminate.
-fn own_rows(nodes: &[NodeFactor]) -> impl Iterator<Item = &usize> {
-    nodes.iter().flat_map(|f| f.rows[..f.ne].iter())
-}
-
-/// The rows task `t` (whose fronts are `nodes`) updates but leaves to the top: those of its
-/// subtrees' contribution blocks.
-fn top_rows<'a>(
-    sym: &'a Symbolic,
-    t: usize,
-    nodes: &'a [NodeFactor],
-) -> impl Iterator<Item = &'a usize> + 'a {
-    let first = sym.task_begin[t];
-    sym.task_roots[t].iter().flat_map(move |&r| {
-        let root = &nodes[r - first];
-        root.rows[root.ne..].iter()
-    })
 }
 
 /// Forward substitution with `L`, then `D⁻¹`, front by front in the given order.
