@@ -82,14 +82,21 @@ impl SymmetricPattern {
     pub fn multiply(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
         y.iter_mut().for_each(|v| *v = 0.0);
         for j in 0..self.dim {
-            for k in self.col_ptr[j]..self.col_ptr[j + 1] {
-                let i = self.row_idx[k];
-                let a = values[k];
-                y[i] += a * x[j];
-                if i != j {
-                    y[j] += a * x[i];
+            // Row j is untouched by the earlier columns (their rows are < j), so its sum is
+            // kept in a register, in the same order as entry by entry into `y[j]` (a chain
+            // through memory otherwise).
+            let xj = x[j];
+            let mut yj = 0.0;
+            let range = self.col_ptr[j]..self.col_ptr[j + 1];
+            for (&i, &a) in self.row_idx[range.clone()].iter().zip(&values[range]) {
+                if i == j {
+                    yj += a * xj;
+                } else {
+                    y[i] += a * xj;
+                    yj += a * x[i];
                 }
             }
+            y[j] += yj;
         }
     }
 }
