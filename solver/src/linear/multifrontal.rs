@@ -1159,23 +1159,20 @@ fn update_contribution(
     work.clear();
     work.resize(nc * ne, 0.0);
     let (l_part, c_part) = front.split_at_mut(nfs * nf);
-    let mut k = 0;
-    while k < ne {
-        let d = node.diag[k];
-        let o = node.off[k];
-        if o != 0.0 {
-            let d2 = node.diag[k + 1];
-            for i in 0..nc {
-                let (x, y) = (l_part[nfs + i + k * nf], l_part[nfs + i + (k + 1) * nf]);
-                work[i + k * nc] = d * x + o * y;
-                work[i + (k + 1) * nc] = o * x + d2 * y;
+    for block in pivot_blocks(node) {
+        match block {
+            PivotBlock::Two(k, [d, o, d2]) => {
+                for i in 0..nc {
+                    let (x, y) = (l_part[nfs + i + k * nf], l_part[nfs + i + (k + 1) * nf]);
+                    work[i + k * nc] = d * x + o * y;
+                    work[i + (k + 1) * nc] = o * x + d2 * y;
+                }
             }
-            k += 2;
-        } else {
-            for i in 0..nc {
-                work[i + k * nc] = d * l_part[nfs + i + k * nf];
+            PivotBlock::One(k, d) => {
+                for i in 0..nc {
+                    work[i + k * nc] = d * l_part[nfs + i + k * nf];
+                }
             }
-            k += 1;
         }
     }
     if nc * nc * ne >= DENSE_PRODUCT_MIN {
@@ -1380,16 +1377,47 @@ impl Numeric {
     }
 }
 
+/// A block of a front's `D`: a 1×1 pivot `d` at `k`, or the 2×2 pivot
+/// `[[a, b], [b, c]]` at `k, k + 1`.
+enum PivotBlock {
+    One(usize, f64),
+    Two(usize, [f64; 3]),
+}
+
+/// The blocks of the front's `D`, in pivot order.
+fn pivot_blocks(node: &NodeFactor) -> impl Iterator<Item = PivotBlock> + '_ {
+    let mut k = 0;
+    std::iter::from_fn(move || {
+        let d = *node.diag.get(k)?;
+        let o = node.off[k];
+        if o != 0.0 {
+            let block = PivotBlock::Two(k, [d, o, node.diag[k + 1]]);
+            k += 2;
+            Some(block)
+        } else {
+            k += 1;
+            Some(PivotBlock::One(k - 1, d))
+        }
+    })
+}
+
+/// The front's entries of `x` in `w`, and its size and number of pivots; `None` (and `w`
+/// untouched) for a front that eliminated nothing.
+fn gather(node: &NodeFactor, x: &[f64], w: &mut Vec<f64>) -> Option<(usize, usize)> {
+    if node.ne == 0 {
+        return None;
+    }
+    w.clear();
+    w.extend(node.rows.iter().map(|&g| x[g]));
+    Some((node.rows.len(), node.ne))
+}
+
 /// Forward substitution with `L`, then `D⁻¹`, front by front in the given order.
 fn forward(nodes: &[NodeFactor], x: &mut [f64], w: &mut Vec<f64>) {
     for node in nodes {
-        let nf = node.rows.len();
-        let ne = node.ne;
-        if ne == 0 {
+        let Some((nf, ne)) = gather(node, x, w) else {
             continue;
-        }
-        w.clear();
-        w.extend(node.rows.iter().map(|&g| x[g]));
+        };
         for k in 0..ne {
             let xk = w[k];
             if xk != 0.0 {
@@ -1399,20 +1427,15 @@ fn forward(nodes: &[NodeFactor], x: &mut [f64], w: &mut Vec<f64>) {
                 }
             }
         }
-        let mut k = 0;
-        while k < ne {
-            let d = node.diag[k];
-            let o = node.off[k];
-            if o != 0.0 {
-                let c = node.diag[k + 1];
-                let det = d * c - o * o;
-                let (p, q) = (w[k], w[k + 1]);
-                w[k] = (c * p - o * q) / det;
-                w[k + 1] = (d * q - o * p) / det;
-                k += 2;
-            } else {
-                w[k] /= d;
-                k += 1;
+        for block in pivot_blocks(node) {
+            match block {
+                PivotBlock::Two(k, [d, o, c]) => {
+                    let det = d * c - o * o;
+                    let (p, q) = (w[k], w[k + 1]);
+                    w[k] = (c * p - o * q) / det;
+                    w[k + 1] = (d * q - o * p) / det;
+                }
+                PivotBlock::One(k, d) => w[k] /= d,
             }
         }
         for (&g, v) in node.rows.iter().zip(w.iter()) {
@@ -1424,13 +1447,9 @@ fn forward(nodes: &[NodeFactor], x: &mut [f64], w: &mut Vec<f64>) {
 /// Backward substitution with `Lᵀ`, front by front in the reverse of the given order.
 fn backward(nodes: &[NodeFactor], x: &mut [f64], w: &mut Vec<f64>) {
     for node in nodes.iter().rev() {
-        let nf = node.rows.len();
-        let ne = node.ne;
-        if ne == 0 {
+        let Some((nf, ne)) = gather(node, x, w) else {
             continue;
-        }
-        w.clear();
-        w.extend(node.rows.iter().map(|&g| x[g]));
+        };
         for k in (0..ne).rev() {
             let col = &node.l[k * nf..(k + 1) * nf];
             let dot: f64 = col[k + 1..]
@@ -1536,19 +1555,14 @@ mod tests {
                 .zip(&x_true)
                 .fold(0.0f64, |e, (x, t)| e.max((x - t).abs()));
             assert!(error < 1e-8, "error {error:e}");
-            let d1: Vec<f64> = one
-                .numeric
-                .nodes
-                .iter()
-                .flat_map(|f| f.diag.clone())
-                .collect();
-            let d2: Vec<f64> = two
-                .numeric
-                .nodes
-                .iter()
-                .flat_map(|f| f.diag.clone())
-                .collect();
-            assert_eq!(d1, d2);
+            let pivots = |mf: &Multifrontal| -> Vec<f64> {
+                let nodes = mf.numeric.nodes.iter();
+                nodes
+                    .flat_map(|f| f.diag.iter().chain(&f.off))
+                    .copied()
+                    .collect()
+            };
+            assert_eq!(pivots(&one), pivots(&two));
             std::thread::sleep(WORKER_SPIN * 2);
         }
     }
