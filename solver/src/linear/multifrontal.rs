@@ -1196,10 +1196,12 @@ fn update_contribution(
     subtract_products(c_part, l_part, work, nf, nfs, ne);
 }
 
-/// `C -= W L₂ᵀ` column by column (two pivots per pass over a column), for the contribution
+/// `C -= W L₂ᵀ` column by column, one pivot per pass, for the contribution
 /// block `C` in `c_part` (rows and columns from `nfs` on) and `L₂` in `l_part`, `W` being
 /// `nc × ne` in `work`. A function of its own so that the compiler knows `C` and `L₂` do not
-/// overlap: the short inner loops then run without run-time overlap checks.
+/// overlap: the short inner loops then run without run-time overlap checks. (Two pivots per
+/// pass took 13 % fewer instructions here, but its rounding sent the paper's fixed spring from
+/// 107 to 149 iterations; the one-pivot arithmetic is the one every earlier measurement used.)
 #[inline(never)]
 fn subtract_products(
     c_part: &mut [f64],
@@ -1212,24 +1214,14 @@ fn subtract_products(
     let nc = nf - nfs;
     for q in 0..nc {
         let col = &mut c_part[q * nf + nfs + q..(q + 1) * nf];
-        let l_at = |k: usize| &l_part[k * nf + nfs + q..(k + 1) * nf];
-        let mut k = 0;
-        while k + 1 < ne {
-            let (f0, f1) = (work[q + k * nc], work[q + (k + 1) * nc]);
-            if f0 != 0.0 || f1 != 0.0 {
-                let (l0, l1) = (l_at(k), l_at(k + 1));
-                for ((c, a), b) in col.iter_mut().zip(l0).zip(l1) {
-                    *c -= a * f0 + b * f1;
-                }
-            }
-            k += 2;
-        }
-        if k < ne {
+        for k in 0..ne {
             let f = work[q + k * nc];
-            if f != 0.0 {
-                for (c, l) in col.iter_mut().zip(l_at(k)) {
-                    *c -= l * f;
-                }
+            if f == 0.0 {
+                continue;
+            }
+            let l = &l_part[k * nf + nfs + q..(k + 1) * nf];
+            for (c, l) in col.iter_mut().zip(l) {
+                *c -= l * f;
             }
         }
     }
