@@ -14,8 +14,9 @@
 //! across is the only `unsafe`.
 
 use std::any::Any;
-use std::cell::UnsafeCell;
+use std::cell::{Cell, UnsafeCell};
 use std::hint::spin_loop;
+use std::marker::PhantomData;
 use std::panic::{self, AssertUnwindSafe};
 use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
 use std::sync::Arc;
@@ -54,12 +55,14 @@ struct Shared {
 // so the two threads never access them at the same time.
 unsafe impl Sync for Shared {}
 
-/// The helper thread; dropping it stops and joins the thread.
+/// The helper thread; dropping it stops and joins the thread. Not `Sync`: one job at a time,
+/// so only its owner's thread may call [`SpinningWorker::join`].
 pub(crate) struct SpinningWorker {
     shared: Arc<Shared>,
     thread: Option<JoinHandle<()>>,
     /// Whether this worker holds one of the [`LIVE_WORKERS`] places.
     counted: bool,
+    not_sync: PhantomData<Cell<()>>,
 }
 
 impl SpinningWorker {
@@ -98,6 +101,7 @@ impl SpinningWorker {
                 shared,
                 thread: Some(handle),
                 counted,
+                not_sync: PhantomData,
             }),
             Err(_) => None,
         }
