@@ -1,5 +1,6 @@
 //! `spinejump bench`: wall time of the sample setup from the static guess, with the solver's
-//! split between function evaluation, factorization and the rest; with `--vs-ipopt` (cargo
+//! split between function evaluation, factorization and the rest, and the same solves with the
+//! factorization on one thread as the baseline of its two threads; with `--vs-ipopt` (cargo
 //! feature `ipopt`) the identical NLP from the identical start solved by IPOPT beside it;
 //! with `--sweep-point` where the time of a warm-started sweep point goes; with
 //! `--warm-recipes` what the warm-start options buy where the solver converges.

@@ -30,7 +30,7 @@ enum Commands {
     /// The paper's sample setup: rigid, hybrid (co-optimized spring) and hybrid with the
     /// paper's spring, beside the paper's numbers; outputs under out/paper/.
     Paper(PaperArgs),
-    /// Time the sample setup from the static guess (rigid and hybrid).
+    /// Time the sample setup from the static guess (rigid and hybrid), against the same solves with the factorization on one thread.
     Bench(BenchArgs),
     /// Solve the hybrid jump over a grid of fixed springs (k_s, l_rest); resumable,
     /// shardable (`--shard I/N`, then `spinejump sweep merge DIR...`).
