@@ -23,6 +23,8 @@ pub(crate) struct Kkt {
     jac_pos: Vec<usize>,
     diag_pos: Vec<usize>,
     values: Vec<f64>,
+    /// `max |values|` of the assembled matrix, for the refinement's residual ratio.
+    values_max: f64,
     solver: Box<dyn LinearSolver>,
     pub factor_time: Duration,
     min_refine: usize,
@@ -88,6 +90,7 @@ impl Kkt {
             jac_pos,
             diag_pos,
             values,
+            values_max: 0.0,
             solver,
             factor_time: t.elapsed(),
             min_refine: settings.min_refinement_steps,
@@ -134,6 +137,7 @@ impl Kkt {
         for r in 0..self.m {
             self.values[self.diag_pos[self.n + r]] -= delta_c;
         }
+        self.values_max = self.values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         self.factorizations += 1;
         if let Some((path, call)) = &self.dump {
             if call.is_none_or(|c| c == self.factorizations) {
@@ -190,7 +194,7 @@ impl Kkt {
     fn solve_refined(&mut self, rhs: &[f64], sol: &mut [f64]) -> Result<f64, LinearSolverError> {
         sol.copy_from_slice(rhs);
         self.solver.solve(sol)?;
-        let kmax = self.values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let kmax = self.values_max;
         let bmax = rhs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let ratio = |kkt: &mut Kkt, sol: &[f64]| -> f64 {
             kkt.pattern.multiply(&kkt.values, sol, &mut kkt.residual);
