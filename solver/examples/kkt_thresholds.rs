@@ -2,7 +2,7 @@
 //! README) as the default solver kind does (the multifrontal LDLᵀ on the Ruiz-equilibrated
 //! matrix) at several pivot thresholds, and prints for each threshold the inertia, the
 //! delayed pivots, the time per factorization (equilibration included) and the accuracy of
-//! one unrefined solve. First it counts the primal rows whose equilibrated diagonal is weak
+//! one unrefined solve; before that, the time of the equilibration alone. First it counts the primal rows whose equilibrated diagonal is weak
 //! (`|a_ii| ≤ 0.01 max_j |a_ij|`), the rows a threshold of 0.01 cannot take as 1×1 pivots.
 //!
 //! `cargo run --release -p solver --example kkt_thresholds -- FILE [REPEATS]`
@@ -11,7 +11,8 @@ use std::path::Path;
 use std::time::Instant;
 
 use solver::linear::{
-    KktDump, LinearSolver, Multifrontal, MultifrontalParams, Scaled, SymmetricPattern, RUIZ_SWEEPS,
+    ruiz_scaling, KktDump, LinearSolver, Multifrontal, MultifrontalParams, Scaled,
+    SymmetricPattern, RUIZ_SWEEPS,
 };
 use solver::KktOrdering;
 
@@ -78,6 +79,12 @@ fn main() {
                 "{weak} of {} primal diagonals are weak after equilibration",
                 dump.n
             );
+            let t = Instant::now();
+            for _ in 0..repeats {
+                std::hint::black_box(ruiz_scaling(pattern, values, RUIZ_SWEEPS));
+            }
+            let us = t.elapsed().as_secs_f64() * 1e6 / repeats as f64;
+            println!("equilibration alone: {us:.1} us per call");
             println!(
                 "threshold   inertia (+, -, 0)     delayed  2x2   ms/factorization  solve residual"
             );
