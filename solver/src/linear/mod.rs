@@ -88,12 +88,26 @@ impl SymmetricPattern {
             let xj = x[j];
             let mut yj = 0.0;
             let range = self.col_ptr[j]..self.col_ptr[j + 1];
-            for (&i, &a) in self.row_idx[range.clone()].iter().zip(&values[range]) {
-                if i == j {
-                    yj += a * xj;
-                } else {
-                    y[i] += a * xj;
-                    yj += a * x[i];
+            let (rows, vals) = (&self.row_idx[range.clone()], &values[range]);
+            match (rows.split_last(), vals.split_last()) {
+                // The diagonal is the column's last entry (rows sorted, `row <= col`): the
+                // loop over the others needs no test.
+                (Some((&last, rows)), Some((&diagonal, vals))) if last == j => {
+                    for (&i, &a) in rows.iter().zip(vals) {
+                        y[i] += a * xj;
+                        yj += a * x[i];
+                    }
+                    yj += diagonal * xj;
+                }
+                _ => {
+                    for (&i, &a) in rows.iter().zip(vals) {
+                        if i == j {
+                            yj += a * xj;
+                        } else {
+                            y[i] += a * xj;
+                            yj += a * x[i];
+                        }
+                    }
                 }
             }
             y[j] += yj;
@@ -240,5 +254,42 @@ mod tests {
         assert_eq!(p.col_ptr, vec![0, 1, 3, 5]);
         assert_eq!(p.row_idx, vec![0, 0, 1, 0, 2]);
         assert_eq!(pos, vec![1, 1, 4, 3]);
+    }
+
+    /// The product equals the dense one, also for a hand-built pattern whose column 1 lacks
+    /// its diagonal (the path that tests every row).
+    #[test]
+    fn multiply_matches_the_dense_product() {
+        let dense = |p: &SymmetricPattern, v: &[f64]| {
+            let mut a = vec![vec![0.0; p.dim]; p.dim];
+            for j in 0..p.dim {
+                for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                    let i = p.row_idx[k];
+                    a[i][j] = v[k];
+                    a[j][i] = v[k];
+                }
+            }
+            a
+        };
+        let (full, _) = SymmetricPattern::from_entries(4, &[(0, 1), (1, 3), (0, 3), (2, 3)]);
+        let gappy = SymmetricPattern {
+            dim: 3,
+            col_ptr: vec![0, 1, 2, 4],
+            row_idx: vec![0, 0, 1, 2],
+        };
+        for p in [full, gappy] {
+            let v: Vec<f64> = (0..p.nnz()).map(|k| 1.5 - k as f64 * 0.7).collect();
+            let x: Vec<f64> = (0..p.dim).map(|i| 0.3 + i as f64).collect();
+            let mut y = vec![f64::NAN; p.dim];
+            p.multiply(&v, &x, &mut y);
+            let a = dense(&p, &v);
+            for i in 0..p.dim {
+                let want: f64 = (0..p.dim).map(|j| a[i][j] * x[j]).sum();
+                assert!(
+                    (y[i] - want).abs() <= 1e-12 * want.abs().max(1.0),
+                    "row {i}"
+                );
+            }
+        }
     }
 }

@@ -15,61 +15,117 @@ use super::{Inertia, LinearSolver, LinearSolverError, SymmetricPattern};
 /// keep `d_i = 1`. Returns `d` (length `pattern.dim`), every entry finite and positive when
 /// the values are finite.
 pub fn ruiz_scaling(pattern: &SymmetricPattern, values: &[f64], sweeps: usize) -> Vec<f64> {
-    let n = pattern.dim;
-    let mut d = vec![1.0; n];
-    let mut row_max = vec![0.0f64; n];
-    let mut root = vec![0.0f64; n];
-    // |d_i a_ij d_j| = d_i |a_ij| d_j exactly (rounding is symmetric in sign), and the row
-    // maxima of column j's own rows can be gathered in a register: entries of later columns
-    // reach row j only through their row index.
-    let magnitude: Vec<f64> = values.iter().map(|v| v.abs()).collect();
-    for _ in 0..sweeps {
-        row_max.iter_mut().for_each(|r| *r = 0.0);
-        // The maxima are selects, not branches (which entry is largest is unpredictable;
-        // measured 1.4x faster), and column j's own maximum is kept in two halves, so that
-        // the chain of dependent comparisons is half as long; the maxima are the same.
-        let larger = |a: f64, b: f64| if a > b { a } else { b };
-        for j in 0..n {
-            let dj = d[j];
-            let (mut even, mut odd) = (0.0f64, 0.0f64);
-            let range = pattern.col_ptr[j]..pattern.col_ptr[j + 1];
-            let (rows, mags) = (&pattern.row_idx[range.clone()], &magnitude[range]);
-            let (row_pairs, mag_pairs) = (rows.chunks_exact(2), mags.chunks_exact(2));
-            if let (&[i], &[m]) = (row_pairs.remainder(), mag_pairs.remainder()) {
-                let a = d[i] * m * dj;
-                row_max[i] = larger(a, row_max[i]);
-                odd = a;
-            }
-            for (r, m) in row_pairs.zip(mag_pairs) {
-                let (a0, a1) = (d[r[0]] * m[0] * dj, d[r[1]] * m[1] * dj);
-                row_max[r[0]] = larger(a0, row_max[r[0]]);
-                row_max[r[1]] = larger(a1, row_max[r[1]]);
-                even = larger(a0, even);
-                odd = larger(a1, odd);
-            }
-            row_max[j] = larger(larger(even, odd), row_max[j]);
-        }
-        // The divisions in a loop of their own, which runs several to an instruction (they
-        // were a third of a sweep's time); rows that are zero (or not finite) divide by
-        // exactly 1.
-        for (s, &r) in root.iter_mut().zip(&row_max) {
-            *s = if r > 0.0 && r < f64::INFINITY {
-                r.sqrt()
+    let mut work = Equilibration::default();
+    work.compute(pattern, values, sweeps);
+    work.d
+}
+
+/// The scaling of [`ruiz_scaling`] with its work vectors, kept between factorizations.
+#[derive(Debug, Default)]
+struct Equilibration {
+    d: Vec<f64>,
+    row_max: Vec<f64>,
+    root: Vec<f64>,
+}
+
+impl Equilibration {
+    /// `self.d` becomes [`ruiz_scaling`]`(pattern, values, sweeps)`.
+    fn compute(&mut self, pattern: &SymmetricPattern, values: &[f64], sweeps: usize) {
+        let n = pattern.dim;
+        let Equilibration { d, row_max, root } = self;
+        d.clear();
+        d.resize(n, 1.0);
+        row_max.resize(n, 0.0);
+        root.resize(n, 0.0);
+        for sweep in 0..sweeps {
+            // Before the first division every d_i is 1, and d_i |a_ij| d_j = |a_ij| exactly.
+            if sweep == 0 {
+                row_maxima::<false>(pattern, values, d, row_max);
             } else {
-                1.0
-            };
-        }
-        for (di, &s) in d.iter_mut().zip(&root) {
-            *di /= s;
-        }
-        let balanced = row_max
-            .iter()
-            .all(|&r| !(r > 0.0 && r < f64::INFINITY) || (1.0 - r).abs() <= 0.1);
-        if balanced {
-            break;
+                row_maxima::<true>(pattern, values, d, row_max);
+            }
+            // The divisions in a loop of their own, which runs several to an instruction
+            // (they were a third of a sweep's time); rows that are zero (or not finite)
+            // divide by exactly 1.
+            for (s, &r) in root.iter_mut().zip(row_max.iter()) {
+                *s = if r > 0.0 && r < f64::INFINITY {
+                    r.sqrt()
+                } else {
+                    1.0
+                };
+            }
+            for (di, &s) in d.iter_mut().zip(root.iter()) {
+                *di /= s;
+            }
+            let balanced = row_max
+                .iter()
+                .all(|&r| !(r > 0.0 && r < f64::INFINITY) || (1.0 - r).abs() <= 0.1);
+            if balanced {
+                break;
+            }
         }
     }
-    d
+}
+
+/// `row_max[i] = max_j d_i |a_ij| d_j` over both triangles (with every `d_i` taken as 1
+/// unless `SCALED`). `|d_i a_ij d_j| = d_i |a_ij| d_j` exactly (rounding is symmetric in
+/// sign), and the maxima of column j's own row can be gathered in a register: entries of
+/// later columns reach row j only through their row index.
+fn row_maxima<const SCALED: bool>(
+    pattern: &SymmetricPattern,
+    values: &[f64],
+    d: &[f64],
+    row_max: &mut [f64],
+) {
+    row_max.iter_mut().for_each(|r| *r = 0.0);
+    // The maxima are selects, not branches (which entry is largest is unpredictable;
+    // measured 1.4x faster), and column j's own maximum is kept in two halves, so that the
+    // chain of dependent comparisons is half as long; the maxima are the same.
+    let larger = |a: f64, b: f64| if a > b { a } else { b };
+    let scaled = |i: usize, v: f64, dj: f64| {
+        if SCALED {
+            d[i] * v.abs() * dj
+        } else {
+            v.abs()
+        }
+    };
+    for j in 0..pattern.dim {
+        let dj = if SCALED { d[j] } else { 1.0 };
+        let (mut even, mut odd) = (0.0f64, 0.0f64);
+        let range = pattern.col_ptr[j]..pattern.col_ptr[j + 1];
+        let (rows, vals) = (&pattern.row_idx[range.clone()], &values[range]);
+        let (row_pairs, val_pairs) = (rows.chunks_exact(2), vals.chunks_exact(2));
+        if let (&[i], &[v]) = (row_pairs.remainder(), val_pairs.remainder()) {
+            let a = scaled(i, v, dj);
+            row_max[i] = larger(a, row_max[i]);
+            odd = a;
+        }
+        for (r, v) in row_pairs.zip(val_pairs) {
+            let (a0, a1) = (scaled(r[0], v[0], dj), scaled(r[1], v[1], dj));
+            row_max[r[0]] = larger(a0, row_max[r[0]]);
+            row_max[r[1]] = larger(a1, row_max[r[1]]);
+            even = larger(a0, even);
+            odd = larger(a1, odd);
+        }
+        row_max[j] = larger(larger(even, odd), row_max[j]);
+    }
+}
+
+/// `scaled = D A D` entry by entry (`d_i a_ij d_j`, in that order) over `pattern`'s
+/// upper triangle. (A loop over slices: the iterator chain it replaces took three times as
+/// long.)
+fn scale_values(pattern: &SymmetricPattern, values: &[f64], d: &[f64], scaled: &mut [f64]) {
+    for (j, &dj) in d.iter().enumerate() {
+        let range = pattern.col_ptr[j]..pattern.col_ptr[j + 1];
+        let rows = &pattern.row_idx[range.clone()];
+        for ((s, &v), &i) in scaled[range.clone()]
+            .iter_mut()
+            .zip(&values[range])
+            .zip(rows)
+        {
+            *s = d[i] * v * dj;
+        }
+    }
 }
 
 /// Any [`LinearSolver`] applied to the Ruiz-equilibrated matrix `D A D`
@@ -80,7 +136,8 @@ pub struct Scaled<S> {
     sweeps: usize,
     pattern: Option<SymmetricPattern>,
     scaled: Vec<f64>,
-    d: Vec<f64>,
+    /// `D` (in `d`) and its work vectors.
+    scaling: Equilibration,
 }
 
 impl<S: LinearSolver> Scaled<S> {
@@ -92,13 +149,13 @@ impl<S: LinearSolver> Scaled<S> {
             sweeps,
             pattern: None,
             scaled: Vec::new(),
-            d: Vec::new(),
+            scaling: Equilibration::default(),
         }
     }
 
     /// The scaling `d` of the last factorization (empty before the first).
     pub fn scaling(&self) -> &[f64] {
-        &self.d
+        &self.scaling.d
     }
 
     /// The wrapped solver (for its diagnostics, e.g. [`super::Multifrontal::delayed_pivots`]).
@@ -111,7 +168,7 @@ impl<S: LinearSolver> LinearSolver for Scaled<S> {
     fn analyze(&mut self, pattern: &SymmetricPattern) -> Result<(), LinearSolverError> {
         self.inner.analyze(pattern)?;
         self.pattern = Some(pattern.clone());
-        self.d.clear();
+        self.scaling.d.clear();
         Ok(())
     }
 
@@ -129,14 +186,9 @@ impl<S: LinearSolver> LinearSolver for Scaled<S> {
         if values.iter().any(|v| !v.is_finite()) {
             return Err(LinearSolverError::Singular);
         }
-        self.d = ruiz_scaling(pattern, values, self.sweeps);
-        self.scaled.clear();
-        let d = &self.d;
-        self.scaled.extend((0..pattern.dim).flat_map(|j| {
-            let range = pattern.col_ptr[j]..pattern.col_ptr[j + 1];
-            let (rows, values) = (&pattern.row_idx[range.clone()], &values[range]);
-            rows.iter().zip(values).map(move |(&i, v)| d[i] * v * d[j])
-        }));
+        self.scaling.compute(pattern, values, self.sweeps);
+        self.scaled.resize(values.len(), 0.0);
+        scale_values(pattern, values, &self.scaling.d, &mut self.scaled);
         self.inner.factorize(&self.scaled)
     }
 
@@ -145,15 +197,18 @@ impl<S: LinearSolver> LinearSolver for Scaled<S> {
     }
 
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
-        if rhs.len() != self.d.len() {
+        let d = &self.scaling.d;
+        if rhs.len() != d.len() {
             return Err(LinearSolverError::Usage {
-                expected: self.d.len(),
+                expected: d.len(),
                 got: rhs.len(),
             });
         }
-        rhs.iter_mut().zip(&self.d).for_each(|(b, d)| *b *= d);
+        rhs.iter_mut().zip(d).for_each(|(b, d)| *b *= d);
         self.inner.solve(rhs)?;
-        rhs.iter_mut().zip(&self.d).for_each(|(x, d)| *x *= d);
+        rhs.iter_mut()
+            .zip(&self.scaling.d)
+            .for_each(|(x, d)| *x *= d);
         Ok(())
     }
 }
