@@ -32,6 +32,8 @@ pub(crate) struct Kkt {
     residual_ratio_max: f64,
     residual: Vec<f64>,
     correction: Vec<f64>,
+    /// The solution before a refinement step (restored if the step makes it worse).
+    backup: Vec<f64>,
     /// `SPINEJUMP_DUMP_KKT=path[:call]`: write the matrix of factorization number `call`
     /// (1-based), or of every factorization (the last one stays), to `path`.
     dump: Option<(std::path::PathBuf, Option<usize>)>,
@@ -98,6 +100,7 @@ impl Kkt {
             residual_ratio_max: settings.residual_ratio_max,
             residual: vec![0.0; dim],
             correction: vec![0.0; dim],
+            backup: vec![0.0; dim],
             pattern,
             dump: dump_request(),
             factorizations: 0,
@@ -221,7 +224,7 @@ impl Kkt {
         {
             self.correction.copy_from_slice(&self.residual);
             self.solver.solve(&mut self.correction)?;
-            let backup: Vec<f64> = sol.to_vec();
+            self.backup.copy_from_slice(sol);
             for (s, c) in sol.iter_mut().zip(&self.correction) {
                 *s += c;
             }
@@ -229,7 +232,7 @@ impl Kkt {
             steps += 1;
             if !next.is_finite() || next > 0.9 * current && steps > self.min_refine {
                 if !(next.is_finite() && next <= current) {
-                    sol.copy_from_slice(&backup);
+                    sol.copy_from_slice(&self.backup);
                     // Recompute the residual of the restored solution for consistency.
                     let _ = ratio(self, sol);
                 } else {
