@@ -9,6 +9,8 @@
 //!   relative; the explicit spine force is fed Hooke's law `F_s = k (rest - c)`.
 //! - With leg masses and inertias zero the torso rows of `M`, `b`, `g` and of `J_c` are
 //!   exactly the reduced model's.
+//! - The revolute-spine model's `M`, `g` and points equal hand-written mechanics of its
+//!   two torso halves (independent of the modeler; no paper matrices exist for it).
 
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -347,5 +349,129 @@ fn massless_legs_reduce_to_the_reduced_model() {
         let legs_off = reduce(&mut full.arena, full.mass_matrix[0][torso]);
         assert!(full.arena.is_zero(legs_off));
         assert!(!full.arena.is_zero(full.mass_matrix[0][torso]));
+    }
+}
+
+/// The revolute-spine model against hand-written mechanics of its model file's description
+/// (not the modeler's): hind-half CoM `p_h = (x_h, z_h)`, body axis `e(θ) = (cos θ, −sin θ)`
+/// (pitch nose-down positive), pin at `p_h + l_h/2 e(θ_h)`, fore CoM `l_f/2` further along
+/// `e(θ_h + φ)`, fore hip at `l_f`, hind hip at `−l_h/2 e(θ_h)`; legs massless, a segment
+/// at joint angle `q` of a parent with pitch `θ` pointing along `(sin(q − θ), −cos(q − θ))`.
+/// `M = Σ m J_pᵀ J_p + Σ I ω_Qᵀ ω_Q` with the CoM Jacobians `J_p` by central differences,
+/// `g = ∂V/∂Q` of `V = g Σ m z` by central differences, and every point of `points`
+/// (hips, knees, feet), at random states.
+#[test]
+fn revolute_model_matches_hand_written_mechanics() {
+    let m = generated_model("revolute");
+    let info = m.info();
+    let params = info.default_params();
+    let p = |name: &str| params[info.param(name).unwrap_or_else(|| panic!("no {name}"))];
+    let (m_f, m_h, i_f, i_h) = (p("m_f"), p("m_h"), p("I_f"), p("I_h"));
+    let (l_f, l_h, grav) = (p("l_f"), p("l_h"), p("g"));
+    let (l_1, l_2, l_3, l_4) = (p("l_1"), p("l_2"), p("l_3"), p("l_4"));
+    let axis = |t: f64| [t.cos(), -t.sin()];
+    let along = |o: [f64; 2], d: [f64; 2], l: f64| [o[0] + l * d[0], o[1] + l * d[1]];
+    let segment = |q: f64, parent_pitch: f64| [(q - parent_pitch).sin(), -(q - parent_pitch).cos()];
+    // The two CoMs for Q = [x_h, z_h, theta_h, phi].
+    let coms = |q: &[f64]| -> [[f64; 2]; 2] {
+        let hind = [q[0], q[1]];
+        let pin = along(hind, axis(q[2]), l_h / 2.0);
+        [hind, along(pin, axis(q[2] + q[3]), l_f / 2.0)]
+    };
+    let points_fn = info
+        .functions
+        .iter()
+        .position(|f| f.name == "points")
+        .expect("revolute has points");
+    let mut rng = 0x2545_f491_4f6c_dd1du64;
+    let mut uniform = |lo: f64, hi: f64| {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        lo + (hi - lo) * ((rng >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let h = 1e-6;
+    for _ in 0..50 {
+        let q: Vec<f64> = (0..4).map(|_| uniform(-1.5, 1.5)).collect();
+        let legs: Vec<f64> = (0..4).map(|_| uniform(-2.0, 2.0)).collect();
+        // CoM Jacobians by central differences: jac[body][coordinate] = d p / d Q_k.
+        let mut jac = [[[0.0f64; 2]; 4]; 2];
+        let mut dz = [0.0f64; 4];
+        for k in 0..4 {
+            let (mut plus, mut minus) = (q.clone(), q.clone());
+            plus[k] += h;
+            minus[k] -= h;
+            let (cp, cm) = (coms(&plus), coms(&minus));
+            for b in 0..2 {
+                for c in 0..2 {
+                    jac[b][k][c] = (cp[b][c] - cm[b][c]) / (2.0 * h);
+                }
+            }
+            dz[k] = grav * (m_h * (cp[0][1] - cm[0][1]) + m_f * (cp[1][1] - cm[1][1])) / (2.0 * h);
+        }
+        let omega = [[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 1.0, 1.0]];
+        let (masses, inertias) = ([m_h, m_f], [i_h, i_f]);
+        let mut mass = vec![0.0; 16];
+        m.mass_matrix(&q, &params, &mut mass);
+        let mut gravity = vec![0.0; 4];
+        m.gravity(&q, &params, &mut gravity);
+        for r in 0..4 {
+            for c in 0..4 {
+                let mut want = 0.0;
+                for b in 0..2 {
+                    let dot = jac[b][r][0] * jac[b][c][0] + jac[b][r][1] * jac[b][c][1];
+                    want += masses[b] * dot + inertias[b] * omega[b][r] * omega[b][c];
+                }
+                let got = mass[r * 4 + c];
+                assert!(
+                    (got - want).abs() <= 1e-6 * (1.0 + want.abs()),
+                    "M[{r}][{c}] = {got}, hand-written {want} at {q:?}"
+                );
+            }
+            assert!(
+                (gravity[r] - dz[r]).abs() <= 1e-6 * (1.0 + dz[r].abs()),
+                "g[{r}] = {}, hand-written {} at {q:?}",
+                gravity[r],
+                dz[r]
+            );
+        }
+        // Points: hips on the halves, knees and feet down the legs.
+        let (theta_h, theta_f) = (q[2], q[2] + q[3]);
+        let pin = along([q[0], q[1]], axis(theta_h), l_h / 2.0);
+        let hip_f = along(pin, axis(theta_f), l_f);
+        let knee_f = along(hip_f, segment(legs[0], theta_f), l_1);
+        let foot_f = along(knee_f, segment(legs[0] + legs[1], theta_f), l_2);
+        let hip_h = along([q[0], q[1]], axis(theta_h), -l_h / 2.0);
+        let knee_h = along(hip_h, segment(legs[2], theta_h), l_3);
+        let foot_h = along(knee_h, segment(legs[2] + legs[3], theta_h), l_4);
+        let want = [
+            ("hip_f", hip_f),
+            ("knee_f", knee_f),
+            ("foot_f", foot_f),
+            ("hip_h", hip_h),
+            ("knee_h", knee_h),
+            ("foot_h", foot_h),
+        ];
+        let f = &info.functions[points_fn];
+        let args: Vec<f64> = q.iter().chain(&legs).copied().collect();
+        assert_eq!(f.n_args, args.len(), "points takes Q and the leg angles");
+        let mut out = vec![0.0; f.outputs.len()];
+        m.eval(points_fn, &args, &params, &mut out);
+        for (name, xz) in want {
+            for (c, axis_name) in ["x", "z"].iter().enumerate() {
+                let label = format!("{name}_{axis_name}");
+                let k = f
+                    .outputs
+                    .iter()
+                    .position(|o| *o == label)
+                    .unwrap_or_else(|| panic!("points has no {label}"));
+                assert!(
+                    (out[k] - xz[c]).abs() <= 1e-12,
+                    "{label} = {}, hand-written {} at {q:?}, {legs:?}",
+                    out[k],
+                    xz[c]
+                );
+            }
+        }
     }
 }
