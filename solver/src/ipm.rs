@@ -709,8 +709,8 @@ fn run(
                 }
             }
         }
-        let dw: Vec<f64> = sol[..n].to_vec();
-        let dy: Vec<f64> = sol[n..].to_vec();
+        let mut dw: Vec<f64> = sol[..n].to_vec();
+        let mut dy: Vec<f64> = sol[n..].to_vec();
 
         // ---------------------------------------------------------------- line search
         let theta = norm1(&ev.c);
@@ -796,8 +796,15 @@ fn run(
                         accept(theta_t, phi_t, alpha, &filter)
                     };
                     if let Some(augment) = verdict {
-                        accepted =
-                            Some((trial_w.clone(), dw.clone(), dy.clone(), alpha, augment, tev));
+                        // The loop ends here: the vectors move into the result.
+                        accepted = Some((
+                            std::mem::take(&mut trial_w),
+                            std::mem::take(&mut dw),
+                            std::mem::take(&mut dy),
+                            alpha,
+                            augment,
+                            tev,
+                        ));
                         break;
                     }
                     // Second-order correction at the first trial point.
@@ -986,7 +993,7 @@ fn run(
                     .max(mu / (s.kappa_sigma * su));
             }
         }
-        if !in_resto {
+        if !in_resto && nlp.uses_quasi_newton_pairs() {
             // Quasi-Newton pair: step and change of the Lagrangian gradient at the new y.
             let step: Vec<f64> = (0..n).map(|i| it.w[i] - old_w[i]).collect();
             let mut jty_new = vec![0.0; n];

@@ -112,6 +112,9 @@ impl InternalNlp for LimitedMemory<'_> {
         let _ = n;
         Ok(())
     }
+    fn uses_quasi_newton_pairs(&self) -> bool {
+        true
+    }
     fn quasi_newton_update(&self, s: &[f64], y: &[f64]) {
         let (s, y) = (&s[..self.n_x], &y[..self.n_x]);
         let sy = dot(s, y);

@@ -36,6 +36,11 @@ pub(crate) trait InternalNlp {
     /// Records an accepted step `s` and the change `y` of the Lagrangian gradient
     /// (for quasi-Newton Hessians; a no-op otherwise).
     fn quasi_newton_update(&self, _s: &[f64], _y: &[f64]) {}
+    /// Whether [`InternalNlp::quasi_newton_update`] uses its pairs (else the driver does not
+    /// form them: two products with `Jᵀ` per iteration).
+    fn uses_quasi_newton_pairs(&self) -> bool {
+        false
+    }
 }
 
 fn finite(values: &[f64], what: &str) -> EvalResult {
