@@ -96,8 +96,8 @@ pub struct MultifrontalParams {
     /// Factorize (and solve with) two independent parts of the assembly tree at once, on
     /// this thread and a second one that spins between jobs (see `subtree_schedule.rs` and
     /// `spinning_worker.rs`); the second thread is used only if the machine has a spare core
-    /// and the call does not come from a rayon job (a sweep or multi-start already keeps
-    /// the cores busy). The cut depends only on the symbolic structure, so every result is
+    /// and the call does not come from a job of a rayon pool with several threads (a sweep
+    /// or multi-start already keeps the cores busy). The cut depends only on the symbolic structure, so every result is
     /// bit-identical with `false`, which runs the same tasks one after the other.
     pub parallel_subtrees: bool,
 }
@@ -349,8 +349,9 @@ impl LinearSolver for Multifrontal {
         }
         if self.params.parallel_subtrees && sym.task_roots.len() == 2 && !self.worker_tried {
             self.worker_tried = true;
-            // Inside a rayon job (a sweep, multi-start) the cores are already busy.
-            if rayon::current_thread_index().is_none() {
+            // Inside a rayon job of a pool with several threads (a sweep, multi-start) the
+            // cores are already busy; a one-thread pool (`sweep --jobs 1`) leaves them idle.
+            if rayon::current_thread_index().is_none() || rayon::current_num_threads() == 1 {
                 self.worker = SpinningWorker::spawn(WORKER_SPIN);
             }
         }
