@@ -383,95 +383,94 @@ fn revolute_model_matches_hand_written_mechanics() {
         .iter()
         .position(|f| f.name == "points")
         .expect("revolute has points");
-    let mut rng = 0x2545_f491_4f6c_dd1du64;
-    let mut uniform = |lo: f64, hi: f64| {
-        rng ^= rng << 13;
-        rng ^= rng >> 7;
-        rng ^= rng << 17;
-        lo + (hi - lo) * ((rng >> 11) as f64 / (1u64 << 53) as f64)
-    };
     let h = 1e-6;
-    for _ in 0..50 {
-        let q: Vec<f64> = (0..4).map(|_| uniform(-1.5, 1.5)).collect();
-        let legs: Vec<f64> = (0..4).map(|_| uniform(-2.0, 2.0)).collect();
-        // CoM Jacobians by central differences: jac[body][coordinate] = d p / d Q_k.
-        let mut jac = [[[0.0f64; 2]; 4]; 2];
-        let mut dz = [0.0f64; 4];
-        for k in 0..4 {
-            let (mut plus, mut minus) = (q.clone(), q.clone());
-            plus[k] += h;
-            minus[k] -= h;
-            let (cp, cm) = (coms(&plus), coms(&minus));
-            for b in 0..2 {
-                for c in 0..2 {
-                    jac[b][k][c] = (cp[b][c] - cm[b][c]) / (2.0 * h);
-                }
-            }
-            dz[k] = grav * (m_h * (cp[0][1] - cm[0][1]) + m_f * (cp[1][1] - cm[1][1])) / (2.0 * h);
-        }
-        let omega = [[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 1.0, 1.0]];
-        let (masses, inertias) = ([m_h, m_f], [i_h, i_f]);
-        let mut mass = vec![0.0; 16];
-        m.mass_matrix(&q, &params, &mut mass);
-        let mut gravity = vec![0.0; 4];
-        m.gravity(&q, &params, &mut gravity);
-        for r in 0..4 {
-            for c in 0..4 {
-                let mut want = 0.0;
+    let state = (
+        proptest::collection::vec(-1.5..1.5f64, 4),
+        proptest::collection::vec(-2.0..2.0f64, 4),
+    );
+    runner(50)
+        .run(&state, |(q, legs)| {
+            // CoM Jacobians by central differences: jac[body][coordinate] = d p / d Q_k.
+            let mut jac = [[[0.0f64; 2]; 4]; 2];
+            let mut dz = [0.0f64; 4];
+            for k in 0..4 {
+                let (mut plus, mut minus) = (q.clone(), q.clone());
+                plus[k] += h;
+                minus[k] -= h;
+                let (cp, cm) = (coms(&plus), coms(&minus));
                 for b in 0..2 {
-                    let dot = jac[b][r][0] * jac[b][c][0] + jac[b][r][1] * jac[b][c][1];
-                    want += masses[b] * dot + inertias[b] * omega[b][r] * omega[b][c];
+                    for c in 0..2 {
+                        jac[b][k][c] = (cp[b][c] - cm[b][c]) / (2.0 * h);
+                    }
                 }
-                let got = mass[r * 4 + c];
-                assert!(
-                    (got - want).abs() <= 1e-6 * (1.0 + want.abs()),
-                    "M[{r}][{c}] = {got}, hand-written {want} at {q:?}"
+                dz[k] =
+                    grav * (m_h * (cp[0][1] - cm[0][1]) + m_f * (cp[1][1] - cm[1][1])) / (2.0 * h);
+            }
+            let omega = [[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 1.0, 1.0]];
+            let (masses, inertias) = ([m_h, m_f], [i_h, i_f]);
+            let mut mass = vec![0.0; 16];
+            m.mass_matrix(&q, &params, &mut mass);
+            let mut gravity = vec![0.0; 4];
+            m.gravity(&q, &params, &mut gravity);
+            for r in 0..4 {
+                for c in 0..4 {
+                    let mut want = 0.0;
+                    for b in 0..2 {
+                        let dot = jac[b][r][0] * jac[b][c][0] + jac[b][r][1] * jac[b][c][1];
+                        want += masses[b] * dot + inertias[b] * omega[b][r] * omega[b][c];
+                    }
+                    let got = mass[r * 4 + c];
+                    prop_assert!(
+                        (got - want).abs() <= 1e-6 * (1.0 + want.abs()),
+                        "M[{r}][{c}] = {got}, hand-written {want} at {q:?}"
+                    );
+                }
+                prop_assert!(
+                    (gravity[r] - dz[r]).abs() <= 1e-6 * (1.0 + dz[r].abs()),
+                    "g[{r}] = {}, hand-written {} at {q:?}",
+                    gravity[r],
+                    dz[r]
                 );
             }
-            assert!(
-                (gravity[r] - dz[r]).abs() <= 1e-6 * (1.0 + dz[r].abs()),
-                "g[{r}] = {}, hand-written {} at {q:?}",
-                gravity[r],
-                dz[r]
-            );
-        }
-        // Points: hips on the halves, knees and feet down the legs.
-        let (theta_h, theta_f) = (q[2], q[2] + q[3]);
-        let pin = along([q[0], q[1]], axis(theta_h), l_h / 2.0);
-        let hip_f = along(pin, axis(theta_f), l_f);
-        let knee_f = along(hip_f, segment(legs[0], theta_f), l_1);
-        let foot_f = along(knee_f, segment(legs[0] + legs[1], theta_f), l_2);
-        let hip_h = along([q[0], q[1]], axis(theta_h), -l_h / 2.0);
-        let knee_h = along(hip_h, segment(legs[2], theta_h), l_3);
-        let foot_h = along(knee_h, segment(legs[2] + legs[3], theta_h), l_4);
-        let want = [
-            ("hip_f", hip_f),
-            ("knee_f", knee_f),
-            ("foot_f", foot_f),
-            ("hip_h", hip_h),
-            ("knee_h", knee_h),
-            ("foot_h", foot_h),
-        ];
-        let f = &info.functions[points_fn];
-        let args: Vec<f64> = q.iter().chain(&legs).copied().collect();
-        assert_eq!(f.n_args, args.len(), "points takes Q and the leg angles");
-        let mut out = vec![0.0; f.outputs.len()];
-        m.eval(points_fn, &args, &params, &mut out);
-        for (name, xz) in want {
-            for (c, axis_name) in ["x", "z"].iter().enumerate() {
-                let label = format!("{name}_{axis_name}");
-                let k = f
-                    .outputs
-                    .iter()
-                    .position(|o| *o == label)
-                    .unwrap_or_else(|| panic!("points has no {label}"));
-                assert!(
-                    (out[k] - xz[c]).abs() <= 1e-12,
-                    "{label} = {}, hand-written {} at {q:?}, {legs:?}",
-                    out[k],
-                    xz[c]
-                );
+            // Points: hips on the halves, knees and feet down the legs.
+            let (theta_h, theta_f) = (q[2], q[2] + q[3]);
+            let pin = along([q[0], q[1]], axis(theta_h), l_h / 2.0);
+            let hip_f = along(pin, axis(theta_f), l_f);
+            let knee_f = along(hip_f, segment(legs[0], theta_f), l_1);
+            let foot_f = along(knee_f, segment(legs[0] + legs[1], theta_f), l_2);
+            let hip_h = along([q[0], q[1]], axis(theta_h), -l_h / 2.0);
+            let knee_h = along(hip_h, segment(legs[2], theta_h), l_3);
+            let foot_h = along(knee_h, segment(legs[2] + legs[3], theta_h), l_4);
+            let want = [
+                ("hip_f", hip_f),
+                ("knee_f", knee_f),
+                ("foot_f", foot_f),
+                ("hip_h", hip_h),
+                ("knee_h", knee_h),
+                ("foot_h", foot_h),
+            ];
+            let f = &info.functions[points_fn];
+            let args: Vec<f64> = q.iter().chain(&legs).copied().collect();
+            prop_assert_eq!(f.n_args, args.len(), "points takes Q and the leg angles");
+            let mut out = vec![0.0; f.outputs.len()];
+            m.eval(points_fn, &args, &params, &mut out);
+            for (name, xz) in want {
+                for (c, axis_name) in ["x", "z"].iter().enumerate() {
+                    let label = format!("{name}_{axis_name}");
+                    let k = f
+                        .outputs
+                        .iter()
+                        .position(|o| *o == label)
+                        .unwrap_or_else(|| panic!("points has no {label}"));
+                    prop_assert!(
+                        (out[k] - xz[c]).abs() <= 1e-12,
+                        "{label} = {}, hand-written {} at {q:?}, {legs:?}",
+                        out[k],
+                        xz[c]
+                    );
+                }
             }
-        }
-    }
+            Ok(())
+        })
+        .unwrap_or_else(|e| panic!("revolute: {e}"));
 }
