@@ -97,8 +97,9 @@ pub struct MultifrontalParams {
     /// this thread and a second one that spins between jobs (see `subtree_schedule.rs` and
     /// `spinning_worker.rs`); the second thread is used only if the machine has a spare core
     /// and the call does not come from a job of a rayon pool with several threads (a sweep
-    /// or multi-start already keeps the cores busy). The cut depends only on the symbolic structure, so every result is
-    /// bit-identical with `false`, which runs the same tasks one after the other.
+    /// or multi-start already keeps the cores busy). The cut depends only on the symbolic
+    /// structure, so every result is bit-identical with `false`, which runs the same tasks
+    /// one after the other.
     pub parallel_subtrees: bool,
 }
 
