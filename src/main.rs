@@ -46,8 +46,9 @@ enum Commands {
 struct StudyArgs {
     #[command(flatten)]
     run: RunArgs,
-    /// Starts per model and variant (the same for both models).
-    #[arg(long, default_value_t = 4)]
+    /// Starts per model and variant (the same for both models). With 4 the rigid model at
+    /// 230 N m ends at its lesser optimum (5.2265 m instead of 5.4709 m).
+    #[arg(long, default_value_t = 8)]
     starts: usize,
     /// Seed of the random guesses.
     #[arg(long)]
