@@ -48,7 +48,7 @@ struct StudyArgs {
     run: RunArgs,
     /// Starts per model and variant (the same for both models). With 4 the rigid model at
     /// 230 N m ends at its lesser optimum (5.2265 m instead of 5.4709 m).
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = spinejump::study::DEFAULT_STARTS)]
     starts: usize,
     /// Seed of the random guesses.
     #[arg(long)]
@@ -234,7 +234,8 @@ struct PaperArgs {
     #[arg(long)]
     no_sweep: bool,
     /// Also run these modelling variants (comma-separated, or `all`) and print their rows
-    /// beside the default ones; two more solves per variant (see `spinejump study`).
+    /// beside the default ones; two more solves per variant, each the best of the study's 8
+    /// starts whatever `--starts` says (see `spinejump study`).
     #[arg(long = "variants", value_name = "A,B,...|all")]
     study_variants: Option<String>,
 }

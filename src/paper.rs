@@ -169,7 +169,8 @@ fn table(rows: &[Row]) -> String {
 }
 
 /// The variant rows beside the default ones: the fidelity study ([`crate::study`]) of
-/// `variants` with the base configuration's starts, written under `out/study/`; returns its
+/// `variants` with the study's [`crate::study::DEFAULT_STARTS`] starts (the paper table's
+/// few starts miss one of the study's optima), written under `out/study/`; returns its
 /// table. Behind `spinejump paper --variants`, because every variant costs two more solves.
 pub fn variant_rows(
     base: &RunConfig,
@@ -179,7 +180,7 @@ pub fn variant_rows(
 ) -> Result<String, JumpError> {
     let o = crate::study::StudyOptions {
         base: base.clone(),
-        starts: base.guess.starts,
+        starts: crate::study::DEFAULT_STARTS,
         variants: variants.to_vec(),
         out: out.join("study"),
         progress: true,

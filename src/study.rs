@@ -16,6 +16,10 @@ use crate::variant::Variant;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+/// Starts per model and variant unless asked otherwise: with 4 the rigid model at 230 N m
+/// ends at its lesser optimum (5.2265 m instead of 5.4709 m), which changes two gains.
+pub const DEFAULT_STARTS: usize = 8;
+
 /// What to run.
 #[derive(Debug, Clone)]
 pub struct StudyOptions {
