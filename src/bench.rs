@@ -20,6 +20,8 @@ pub struct Timing {
     /// KKT factorizations (0 where the solver does not report them, as IPOPT's adapter).
     pub factorizations: usize,
     pub wall: f64,
+    /// The fastest repetition's wall time: on a shared machine the least disturbed one.
+    pub wall_best: f64,
     /// Time in the NLP's callbacks.
     pub evaluation: f64,
     /// Time in the KKT factorization and solves (`NaN` where the solver does not report it,
@@ -67,6 +69,7 @@ fn time(jump: &Jump, repeat: usize, solve: impl Fn() -> Solution) -> Timing {
         status: format!("{:?}", s.status),
         iterations: s.stats.iterations,
         factorizations: s.stats.factorizations,
+        wall_best: wall.iter().copied().fold(f64::INFINITY, f64::min),
         wall: median(wall),
         evaluation: median(eval),
         factorization: median(fact),
@@ -146,7 +149,7 @@ pub fn format_rows(rows: &[BenchRow], repeat: usize) -> String {
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "sample setup from the static guess, median of {repeat} solves ({} build)",
+        "sample setup from the static guess, median of {repeat} solves, best = the fastest of them ({} build)",
         if cfg!(debug_assertions) {
             "debug"
         } else {
@@ -155,13 +158,14 @@ pub fn format_rows(rows: &[BenchRow], repeat: usize) -> String {
     );
     let _ = writeln!(
         o,
-        "{:<8} {:<24} {:>5} {:>6} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8}",
+        "{:<8} {:<24} {:>5} {:>6} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8}",
         "model",
         "status",
         "iter",
         "facts",
         "setup s",
         "wall s",
+        "best s",
         "eval s",
         "fact s",
         "rest s",
@@ -171,13 +175,14 @@ pub fn format_rows(rows: &[BenchRow], repeat: usize) -> String {
         let s = &r.ours;
         let _ = writeln!(
             o,
-            "{:<8} {:<24} {:>5} {:>6} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>8.4}",
+            "{:<8} {:<24} {:>5} {:>6} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>8.4}",
             r.model,
             s.status,
             s.iterations,
             s.factorizations,
             r.setup,
             s.wall,
+            s.wall_best,
             s.evaluation,
             s.factorization,
             s.wall - s.evaluation - s.factorization,
