@@ -1100,9 +1100,12 @@ impl Workspace {
             n_delayed: nfs - ne,
         });
         self.cb_rows.extend_from_slice(&rows[ne..]);
+        // One reservation, then the columns through an iterator (most are short: a `memcpy`
+        // call per column, as `extend_from_slice` makes, cost more than the copy).
+        self.cb_values.reserve(m * (m + 1) / 2);
         for q in 0..m {
-            let src = &self.front[(ne + q) * nf + ne..(ne + q + 1) * nf];
-            self.cb_values.extend_from_slice(&src[q..]);
+            let src = &self.front[(ne + q) * nf + ne + q..(ne + q + 1) * nf];
+            self.cb_values.extend(src.iter().copied());
         }
     }
 }
@@ -1157,9 +1160,11 @@ fn update_contribution(
     if nc == 0 || ne == 0 {
         return;
     }
-    // W = L₂ D.
-    work.clear();
-    work.resize(nc * ne, 0.0);
+    // W = L₂ D (every entry is written below: no need to clear it first).
+    if work.len() < nc * ne {
+        work.resize(nc * ne, 0.0);
+    }
+    let work = &mut work[..nc * ne];
     let (l_part, c_part) = front.split_at_mut(nfs * nf);
     for block in pivot_blocks(node) {
         match block {
