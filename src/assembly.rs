@@ -361,6 +361,10 @@ impl Nlp {
 }
 
 impl Problem for Nlp {
+    /// Every evaluation works on its own scratch vectors: calls may run side by side.
+    fn concurrent(&self) -> Option<&(dyn Problem + Sync)> {
+        Some(self)
+    }
     fn num_variables(&self) -> usize {
         self.var_lower.len()
     }

@@ -101,6 +101,9 @@ impl Problem for StartedAt<'_> {
     ) -> EvalResult {
         self.nlp.hessian_values(x, sigma, lambda, values)
     }
+    fn concurrent(&self) -> Option<&(dyn Problem + Sync)> {
+        Some(self)
+    }
 }
 
 /// Where a start came from.

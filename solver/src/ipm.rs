@@ -42,6 +42,8 @@ struct Context<'s> {
     printed_lines: usize,
     factor_time: std::time::Duration,
     factorizations: usize,
+    /// Hessians evaluated beside a first trial point and used in the next iteration.
+    hessians_ahead: usize,
 }
 
 impl Context<'_> {
@@ -144,6 +146,11 @@ fn evaluate(nlp: &dyn InternalNlp, w: &[f64]) -> Result<Evals, String> {
     nlp.jacobian_values(w, &mut jac)
         .map_err(|e| e.to_string())?;
     Ok(Evals { f, grad, c, jac })
+}
+
+/// Whether `a` and `b` hold the same numbers bit for bit.
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// `out = Jᵀ y`.
@@ -407,6 +414,10 @@ fn run(
     let mut acceptable_count = 0usize;
     let mut last_obj = f64::NAN;
     let mut hess = vec![0.0; hess_structure.len()];
+    // The Hessian evaluated beside the first trial point of the last line search, and the
+    // point and multipliers it was evaluated at.
+    let mut hess_ahead = vec![0.0; hess_structure.len()];
+    let mut ahead_at: Option<(Vec<f64>, Vec<f64>)> = None;
     let mut grad_lag = vec![0.0; n];
     let mut jty = vec![0.0; n];
     let mut grad_phi = vec![0.0; n];
@@ -572,9 +583,16 @@ fn run(
         }
 
         // ---------------------------------------------------------------- Newton step
-        {
-            if let Err(e) = nlp.hessian_values(&it.w, 1.0, &it.y, &mut hess) {
-                return fail(it, mu, Status::EvaluationError, format!("Hessian: {e}"));
+        match ahead_at.take() {
+            // Bit for bit the point and multipliers of this iteration: the same values.
+            Some((w, y)) if same_bits(&w, &it.w) && same_bits(&y, &it.y) => {
+                hess.copy_from_slice(&hess_ahead);
+                ctx.hessians_ahead += 1;
+            }
+            _ => {
+                if let Err(e) = nlp.hessian_values(&it.w, 1.0, &it.y, &mut hess) {
+                    return fail(it, mu, Status::EvaluationError, format!("Hessian: {e}"));
+                }
             }
         }
         for i in 0..n {
@@ -782,7 +800,29 @@ fn run(
             for i in 0..n {
                 trial_w[i] = it.w[i] + alpha * dw[i];
             }
-            let trial = evaluate(nlp, &trial_w);
+            let trial = match kkt.helper() {
+                // The first trial is usually accepted: its Hessian (for the next iteration,
+                // at the multipliers the step then gives) is evaluated on the helper thread
+                // meanwhile.
+                Some(worker) if trials == 1 && !in_resto => {
+                    let y_trial: Vec<f64> =
+                        it.y.iter().zip(&dy).map(|(y, d)| y + alpha * d).collect();
+                    let mut trial = None;
+                    let ahead = nlp.hessian_beside(
+                        &trial_w,
+                        1.0,
+                        &y_trial,
+                        &mut hess_ahead,
+                        worker,
+                        &mut || trial = Some(evaluate(nlp, &trial_w)),
+                    );
+                    if let Some(Ok(())) = ahead {
+                        ahead_at = Some((trial_w.clone(), y_trial));
+                    }
+                    trial.expect("hessian_beside runs the local evaluation")
+                }
+                _ => evaluate(nlp, &trial_w),
+            };
             match trial {
                 Err(_) => {
                     eval_failures += 1;
@@ -1303,6 +1343,7 @@ pub(crate) fn solve(
         printed_lines: 0,
         factor_time: Default::default(),
         factorizations: 0,
+        hessians_ahead: 0,
     };
     let limited;
     let nlp: &dyn InternalNlp = match settings.hessian_approximation {
@@ -1417,6 +1458,7 @@ fn finish(
             function_evaluation_time: sp.eval_time.get(),
             factorization_time: ctx.factor_time,
             factorizations: ctx.factorizations,
+            hessians_ahead: ctx.hessians_ahead,
             primal_infeasibility: primal_inf,
             dual_infeasibility: dual_inf,
         },

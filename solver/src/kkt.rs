@@ -109,6 +109,11 @@ impl Kkt {
         })
     }
 
+    /// The linear solver's second thread, if it has one ([`LinearSolver::helper`]).
+    pub fn helper(&self) -> Option<&crate::linear::SpinningWorker> {
+        self.solver.helper()
+    }
+
     /// Numeric factorizations so far (including the more accurate repeats of
     /// [`Kkt::solve`]).
     pub fn factorizations(&self) -> usize {

@@ -92,6 +92,9 @@ pub struct Statistics {
     /// Numeric factorizations of the KKT matrix (more than one per iteration when the
     /// inertia correction retries with larger δ_w, δ_c).
     pub factorizations: usize,
+    /// Hessians evaluated on the linear solver's second thread beside a line search's first
+    /// trial point and used in the next iteration ([`Problem::concurrent`]).
+    pub hessians_ahead: usize,
     /// Final unscaled primal infeasibility (max-norm of the constraint violation).
     pub primal_infeasibility: f64,
     /// Final unscaled dual infeasibility (max-norm of the Lagrangian gradient).

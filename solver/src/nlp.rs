@@ -41,6 +41,22 @@ pub(crate) trait InternalNlp {
     fn uses_quasi_newton_pairs(&self) -> bool {
         false
     }
+    /// Runs `local` here and, if this NLP can, [`InternalNlp::hessian_values`] at the same
+    /// time on `worker`; returns the Hessian's outcome if it was evaluated (`None`: only
+    /// `local` ran). `local` must not evaluate the Hessian itself.
+    fn hessian_beside(
+        &self,
+        w: &[f64],
+        sigma: f64,
+        y: &[f64],
+        v: &mut [f64],
+        worker: &crate::linear::SpinningWorker,
+        local: &mut dyn FnMut(),
+    ) -> Option<EvalResult> {
+        let _ = (w, sigma, y, v, worker);
+        local();
+        None
+    }
 }
 
 fn finite(values: &[f64], what: &str) -> EvalResult {
@@ -60,6 +76,9 @@ pub(crate) struct ScaledProblem<'a> {
     free: Vec<usize>,
     /// Values of all variables with the free ones overwritten per evaluation.
     x_full: RefCell<Vec<f64>>,
+    /// The same for the Hessian alone, which may run beside the other evaluations
+    /// ([`InternalNlp::hessian_beside`]).
+    x_hessian: RefCell<Vec<f64>>,
     /// Kept rows: user row index.
     rows: Vec<usize>,
     /// Per kept row: `Some(slack index)` for inequality rows, `None` for equalities.
@@ -280,6 +299,7 @@ impl<'a> ScaledProblem<'a> {
             n_full: n,
             m_full: m,
             free,
+            x_hessian: RefCell::new(x_full.clone()),
             x_full: RefCell::new(x_full),
             rows,
             slack_of,
@@ -320,6 +340,38 @@ impl<'a> ScaledProblem<'a> {
             x[i] = w[k];
         }
         x
+    }
+
+    /// The Hessian's user point for internal point `w` and the user multipliers for `y`.
+    fn hessian_inputs(
+        &self,
+        w: &[f64],
+        y: &[f64],
+    ) -> (
+        std::cell::RefMut<'_, Vec<f64>>,
+        std::cell::RefMut<'_, Vec<f64>>,
+    ) {
+        let mut x = self.x_hessian.borrow_mut();
+        for (k, &i) in self.free.iter().enumerate() {
+            x[i] = w[k];
+        }
+        let mut lam = self.lambda_full.borrow_mut();
+        lam.iter_mut().for_each(|l| *l = 0.0);
+        for (k, &r) in self.rows.iter().enumerate() {
+            lam[r] = y[k] * self.row_scale[k];
+        }
+        (x, lam)
+    }
+
+    /// The internal Hessian values `v` from the user's `hu`.
+    fn hessian_outputs(&self, hu: &[f64], v: &mut [f64]) -> EvalResult {
+        finite(hu, "the Hessian")?;
+        for (t, keep) in self.hess_keep.iter().enumerate() {
+            if let Some(p) = keep {
+                v[*p] = hu[t];
+            }
+        }
+        Ok(())
     }
 
     /// The user vector for internal point `w`.
@@ -437,23 +489,41 @@ impl InternalNlp for ScaledProblem<'_> {
         &self.hess_structure
     }
     fn hessian_values(&self, w: &[f64], sigma: f64, y: &[f64], v: &mut [f64]) -> EvalResult {
-        let x = self.load(w);
-        let mut lam = self.lambda_full.borrow_mut();
-        lam.iter_mut().for_each(|l| *l = 0.0);
-        for (k, &r) in self.rows.iter().enumerate() {
-            lam[r] = y[k] * self.row_scale[k];
-        }
+        let (x, lam) = self.hessian_inputs(w, y);
         let mut hu = self.hess_user.borrow_mut();
         self.timed(|| {
             self.problem
                 .hessian_values(&x, sigma * self.obj_scale, &lam, &mut hu)
         })?;
-        finite(&hu, "the Hessian")?;
-        for (t, keep) in self.hess_keep.iter().enumerate() {
-            if let Some(p) = keep {
-                v[*p] = hu[t];
-            }
-        }
-        Ok(())
+        self.hessian_outputs(&hu, v)
+    }
+    fn hessian_beside(
+        &self,
+        w: &[f64],
+        sigma: f64,
+        y: &[f64],
+        v: &mut [f64],
+        worker: &crate::linear::SpinningWorker,
+        local: &mut dyn FnMut(),
+    ) -> Option<EvalResult> {
+        let Some(problem) = self.problem.concurrent() else {
+            local();
+            return None;
+        };
+        // The Hessian's own buffers: `local`'s evaluations use the others.
+        let (x, lam) = self.hessian_inputs(w, y);
+        let mut hu = self.hess_user.borrow_mut();
+        let (x_user, lam_user, hu_user) = (&x[..], &lam[..], &mut hu[..]);
+        let sigma_user = sigma * self.obj_scale;
+        let ((result, took), ()) = worker.join(
+            move || {
+                let t = Instant::now();
+                let r = problem.hessian_values(x_user, sigma_user, lam_user, hu_user);
+                (r, t.elapsed())
+            },
+            local,
+        );
+        self.eval_time.set(self.eval_time.get() + took);
+        Some(result.and_then(|()| self.hessian_outputs(&hu, v)))
     }
 }

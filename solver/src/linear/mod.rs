@@ -19,6 +19,7 @@ pub use dump::KktDump;
 pub use faer_ldlt::{FaerLdlt, Variant};
 pub use multifrontal::{Multifrontal, MultifrontalParams};
 pub use scaling::{ruiz_scaling, Scaled};
+pub use spinning_worker::SpinningWorker;
 
 /// The sparsity pattern of a symmetric matrix: its upper triangle (`row <= col`) in
 /// compressed-column form, row indices sorted and unique within each column, every diagonal
@@ -151,6 +152,12 @@ pub trait LinearSolver {
     /// the factor stay inaccurate after iterative refinement (IPOPT's `IncreaseQuality`).
     fn increase_quality(&mut self) -> bool {
         false
+    }
+    /// The solver's second thread, if it has one: other work of the same solve may run on it
+    /// between this solver's calls (the interior-point method evaluates a speculative
+    /// Hessian there).
+    fn helper(&self) -> Option<&SpinningWorker> {
+        None
     }
 }
 

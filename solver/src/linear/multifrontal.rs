@@ -383,6 +383,10 @@ impl LinearSolver for Multifrontal {
         Ok(())
     }
 
+    fn helper(&self) -> Option<&SpinningWorker> {
+        self.worker.as_ref()
+    }
+
     fn increase_quality(&mut self) -> bool {
         let p = &mut self.params;
         if p.threshold >= p.max_threshold {

@@ -196,6 +196,10 @@ impl<S: LinearSolver> LinearSolver for Scaled<S> {
         self.inner.increase_quality()
     }
 
+    fn helper(&self) -> Option<&super::SpinningWorker> {
+        self.inner.helper()
+    }
+
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
         let d = &self.scaling.d;
         if rhs.len() != d.len() {

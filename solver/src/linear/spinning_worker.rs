@@ -1,4 +1,6 @@
-//! A second thread for the factorization's parallel subtree tasks that *spins* between jobs.
+//! A second thread for the factorization's parallel subtree tasks that *spins* between jobs
+//! (lent to the interior-point method between factorizations, see
+//! [`super::LinearSolver::helper`]).
 //!
 //! A factorization of the jump's KKT matrix takes about a millisecond and its two subtree
 //! tasks half of that each, repeated every few hundred microseconds. A thread pool that puts
@@ -57,7 +59,7 @@ unsafe impl Sync for Shared {}
 
 /// The helper thread; dropping it stops and joins the thread. Not `Sync`: one job at a time,
 /// so only its owner's thread may call [`SpinningWorker::join`].
-pub(crate) struct SpinningWorker {
+pub struct SpinningWorker {
     shared: Arc<Shared>,
     thread: Option<JoinHandle<()>>,
     /// Whether this worker holds one of the [`LIVE_WORKERS`] places.
