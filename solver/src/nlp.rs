@@ -515,15 +515,12 @@ impl InternalNlp for ScaledProblem<'_> {
         let mut hu = self.hess_user.borrow_mut();
         let (x_user, lam_user, hu_user) = (&x[..], &lam[..], &mut hu[..]);
         let sigma_user = sigma * self.obj_scale;
-        let ((result, took), ()) = worker.join(
-            move || {
-                let t = Instant::now();
-                let r = problem.hessian_values(x_user, sigma_user, lam_user, hu_user);
-                (r, t.elapsed())
-            },
+        // Its time is not added to `eval_time`: it overlaps the solving thread's work, and
+        // `eval_time` is part of that thread's wall-time split.
+        let (result, ()) = worker.join(
+            move || problem.hessian_values(x_user, sigma_user, lam_user, hu_user),
             local,
         );
-        self.eval_time.set(self.eval_time.get() + took);
         Some(result.and_then(|()| self.hessian_outputs(&hu, v)))
     }
 }
