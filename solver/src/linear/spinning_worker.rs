@@ -64,6 +64,8 @@ pub struct SpinningWorker {
     thread: Option<JoinHandle<()>>,
     /// Whether this worker holds one of the [`LIVE_WORKERS`] places.
     counted: bool,
+    /// A `join` is in flight (a `join` from inside its `local` runs both closures here).
+    busy: Cell<bool>,
     not_sync: PhantomData<Cell<()>>,
 }
 
@@ -103,6 +105,7 @@ impl SpinningWorker {
                 shared,
                 thread: Some(handle),
                 counted,
+                busy: Cell::new(false),
                 not_sync: PhantomData,
             }),
             Err(_) => None,
@@ -110,12 +113,17 @@ impl SpinningWorker {
     }
 
     /// Runs `remote` on the worker and `local` on this thread; returns both results once both
-    /// have finished. A panic of either is resumed here after both have finished.
+    /// have finished. A panic of either is resumed here after both have finished. Called
+    /// again from inside `local`, it runs both of its closures on this thread (the worker
+    /// has one job at a time).
     pub fn join<RA: Send, RB>(
         &self,
         remote: impl FnOnce() -> RA + Send,
         local: impl FnOnce() -> RB,
     ) -> (RA, RB) {
+        if self.busy.replace(true) {
+            return (remote(), local());
+        }
         let mut remote = Some(remote);
         let mut remote_result = None;
         let mut call = || {
@@ -142,6 +150,7 @@ impl SpinningWorker {
             }
         }
         self.shared.state.store(IDLE, Ordering::Release);
+        self.busy.set(false);
         // SAFETY: the worker published DONE after its last write to `panic`.
         if let Some(p) = unsafe { (*self.shared.panic.get()).take() } {
             panic::resume_unwind(p);
@@ -229,5 +238,11 @@ mod tests {
         }));
         assert!(caught.is_err());
         assert_eq!(worker.join(|| 2, || 3), (2, 3));
+        // A join from inside `local` runs its closures here, and the outer one completes.
+        let ((a, (b, c)), d) = (
+            worker.join(|| 4, || worker.join(|| 5, || 6)),
+            worker.join(|| 7, || 8),
+        );
+        assert_eq!((a, b, c, d), (4, 5, 6, (7, 8)));
     }
 }
