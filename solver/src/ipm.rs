@@ -418,6 +418,9 @@ fn run(
     // point and multipliers it was evaluated at.
     let mut hess_ahead = vec![0.0; hess_structure.len()];
     let mut ahead_at: Option<(Vec<f64>, Vec<f64>)> = None;
+    // The barrier function at the last accepted point: `(f, μ, φ, w)` (the logarithms are
+    // a good part of an iteration's own work; φ is reused when f, μ and w are the same).
+    let mut phi_known: Option<(f64, f64, f64, Vec<f64>)> = None;
     let mut grad_lag = vec![0.0; n];
     let mut jty = vec![0.0; n];
     let mut grad_phi = vec![0.0; n];
@@ -732,7 +735,17 @@ fn run(
 
         // ---------------------------------------------------------------- line search
         let theta = norm1(&ev.c);
-        let phi = match barrier.phi(ev.f, &it.w, mu) {
+        let phi = match phi_known.take() {
+            Some((f, m, p, w))
+                if f.to_bits() == ev.f.to_bits()
+                    && m.to_bits() == mu.to_bits()
+                    && same_bits(&w, &it.w) =>
+            {
+                Some(p)
+            }
+            _ => barrier.phi(ev.f, &it.w, mu),
+        };
+        let phi = match phi {
             Some(p) => p,
             None => {
                 return fail(
@@ -836,6 +849,9 @@ fn run(
                         accept(theta_t, phi_t, alpha, &filter)
                     };
                     if let Some(augment) = verdict {
+                        if phi_t.is_finite() {
+                            phi_known = Some((tev.f, mu, phi_t, trial_w.clone()));
+                        }
                         // The loop ends here: the vectors move into the result.
                         accepted = Some((
                             std::mem::take(&mut trial_w),
@@ -879,6 +895,9 @@ fn run(
                             let theta_soc = norm1(&sev.c);
                             let phi_soc = barrier.phi(sev.f, &w_soc, mu).unwrap_or(f64::NAN);
                             if let Some(augment) = accept(theta_soc, phi_soc, alpha_soc, &filter) {
+                                if phi_soc.is_finite() {
+                                    phi_known = Some((sev.f, mu, phi_soc, w_soc.clone()));
+                                }
                                 accepted = Some((
                                     w_soc,
                                     dw_soc,
