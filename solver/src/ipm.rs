@@ -258,11 +258,14 @@ struct OptimalityErrors {
     inf_du: f64,
     /// Scaled optimality error E_μ.
     error: f64,
+    /// The same at the second μ asked for (E_μ₂, from the same pass).
+    error_at: f64,
     unscaled_du: f64,
     unscaled_pr: f64,
     unscaled_compl: f64,
 }
 
+/// The optimality errors at `mu`, and (`error_at`) the scaled error at `mu2` too.
 #[allow(clippy::too_many_arguments)]
 fn optimality_errors(
     it: &Iterate,
@@ -270,13 +273,14 @@ fn optimality_errors(
     grad_lag: &[f64],
     lo: &[f64],
     hi: &[f64],
-    mu: f64,
+    [mu, mu2]: [f64; 2],
     s_max: f64,
     un: &Unscaling,
 ) -> OptimalityErrors {
     let inf_du = max_abs(grad_lag);
     let inf_pr = max_abs(&ev.c);
     let mut compl = 0.0f64;
+    let mut compl2 = 0.0f64;
     let mut compl_raw = 0.0f64;
     let mut nz = 0usize;
     let mut z1 = 0.0;
@@ -284,6 +288,7 @@ fn optimality_errors(
         if lo[i].is_finite() {
             let p = (it.w[i] - lo[i]) * it.zl[i];
             compl = compl.max((p - mu).abs());
+            compl2 = compl2.max((p - mu2).abs());
             compl_raw = compl_raw.max(p.abs());
             nz += 1;
             z1 += it.zl[i].abs();
@@ -291,6 +296,7 @@ fn optimality_errors(
         if hi[i].is_finite() {
             let p = (hi[i] - it.w[i]) * it.zu[i];
             compl = compl.max((p - mu).abs());
+            compl2 = compl2.max((p - mu2).abs());
             compl_raw = compl_raw.max(p.abs());
             nz += 1;
             z1 += it.zu[i].abs();
@@ -309,6 +315,7 @@ fn optimality_errors(
         1.0
     };
     let error = (inf_du / s_d).max(inf_pr).max(compl / s_c);
+    let error_at = (inf_du / s_d).max(inf_pr).max(compl2 / s_c);
     let unscaled_pr =
         ev.c.iter()
             .zip(&un.row)
@@ -316,6 +323,7 @@ fn optimality_errors(
     OptimalityErrors {
         inf_du,
         error,
+        error_at,
         unscaled_du: inf_du / un.obj,
         unscaled_pr,
         unscaled_compl: compl_raw / un.obj,
@@ -456,7 +464,9 @@ fn run(
         for i in 0..n {
             grad_lag[i] = ev.grad[i] + jty[i] - it.zl[i] + it.zu[i];
         }
-        let e0 = optimality_errors(&it, &ev, &grad_lag, &lo, &hi, 0.0, s.s_max, un);
+        // E_0, and E_μ at this μ for the barrier update below (one pass for both).
+        let e0 = optimality_errors(&it, &ev, &grad_lag, &lo, &hi, [0.0, mu], s.s_max, un);
+        let mu_of_e0 = mu;
         log.iter = ctx.iter;
         log.objective = ev.f / un.obj;
         log.inf_pr = e0.unscaled_pr;
@@ -561,7 +571,11 @@ fn run(
         }
         if !free_mode {
             loop {
-                let e_mu = optimality_errors(&it, &ev, &grad_lag, &lo, &hi, mu, s.s_max, un).error;
+                let e_mu = if mu.to_bits() == mu_of_e0.to_bits() {
+                    e0.error_at
+                } else {
+                    optimality_errors(&it, &ev, &grad_lag, &lo, &hi, [mu, mu], s.s_max, un).error
+                };
                 if e_mu > s.barrier_tol_factor * mu {
                     break;
                 }
