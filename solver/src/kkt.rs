@@ -131,13 +131,14 @@ impl Kkt {
         delta_c: f64,
     ) -> Result<Inertia, LinearSolverError> {
         self.values.iter_mut().for_each(|v| *v = 0.0);
-        for (k, &p) in self.hess_pos.iter().enumerate() {
-            if let Some(h) = hess.get(k) {
-                self.values[p] += h;
-            }
+        // `hess` is empty for a zero Hessian, else it has an entry per position.
+        debug_assert!(hess.is_empty() || hess.len() == self.hess_pos.len());
+        debug_assert_eq!(jac.len(), self.jac_pos.len());
+        for (&p, h) in self.hess_pos.iter().zip(hess) {
+            self.values[p] += h;
         }
-        for (k, &p) in self.jac_pos.iter().enumerate() {
-            self.values[p] += jac[k];
+        for (&p, j) in self.jac_pos.iter().zip(jac) {
+            self.values[p] += j;
         }
         for i in 0..self.n {
             self.values[self.diag_pos[i]] += diag[i] + delta_w;
@@ -145,7 +146,12 @@ impl Kkt {
         for r in 0..self.m {
             self.values[self.diag_pos[self.n + r]] -= delta_c;
         }
-        self.values_max = self.values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        // A select, not `f64::max` (whose NaN handling costs more); the same value: the
+        // entries are finite or the factorization refuses them.
+        self.values_max = self
+            .values
+            .iter()
+            .fold(0.0f64, |a, v| if v.abs() > a { v.abs() } else { a });
         self.factorizations += 1;
         if let Some((path, call)) = &self.dump {
             if call.is_none_or(|c| c == self.factorizations) {
