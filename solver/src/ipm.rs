@@ -603,7 +603,7 @@ fn run(
         match ahead_at.take() {
             // Bit for bit the point and multipliers of this iteration: the same values.
             Some((w, y)) if same_bits(&w, &it.w) && same_bits(&y, &it.y) => {
-                hess.copy_from_slice(&hess_ahead);
+                std::mem::swap(&mut hess, &mut hess_ahead);
                 ctx.hessians_ahead += 1;
             }
             _ => {
