@@ -240,8 +240,9 @@ pub struct SolverConfig {
     /// (`-v_cx v_cz`); same maximizers ([`ObjectiveForm`]). Default `"log"`.
     pub objective: ObjectiveForm,
     /// Run the factorization's two independent subtree tasks on two threads when a core is
-    /// free (never inside sweeps or multi-start, which already use the cores); results are
-    /// bit-identical either way. Default true.
+    /// free (not inside sweeps with several jobs or multi-start, which already use the
+    /// cores), the second thread also evaluating the next Hessian during the line search;
+    /// results are bit-identical either way. Default true.
     pub parallel_factorization: bool,
 }
 
