@@ -159,7 +159,19 @@ pub trait LinearSolver {
     fn helper(&self) -> Option<&SpinningWorker> {
         None
     }
+    /// For a solver that factorizes two parts of the matrix side by side (on
+    /// [`LinearSolver::helper`]), the part of every row, `0` or `1`, or [`SEPARATOR`] for
+    /// the rows factorized after both; rows of different parts share no entry. `None` before
+    /// the symbolic analysis (which may wait for the first factorization) or without two
+    /// parts. A wrapper can split its own passes over the matrix the same way
+    /// ([`Scaled`] does), each part's on the thread that factorizes it.
+    fn row_parts(&self) -> Option<&[u8]> {
+        None
+    }
 }
+
+/// The [`LinearSolver::row_parts`] value of the rows factorized after both parts.
+pub const SEPARATOR: u8 = u8::MAX;
 
 /// Which [`LinearSolver`] factorizes the KKT matrix.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

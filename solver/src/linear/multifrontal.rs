@@ -156,6 +156,9 @@ struct Symbolic {
     task_roots: Vec<Vec<usize>>,
     /// The sequential top, in postorder of the whole tree.
     top_plan: Vec<TopStep>,
+    /// Per row (caller's numbering): the task whose fronts eliminate it, or
+    /// [`super::SEPARATOR`] for the top's (see [`LinearSolver::row_parts`]).
+    row_part: Vec<u8>,
     /// The lower triangle of the permuted matrix by column: rows `a_row[a_ptr[j]..]` and
     /// the positions of their values in the caller's value array.
     a_ptr: Vec<usize>,
@@ -387,6 +390,11 @@ impl LinearSolver for Multifrontal {
         self.worker.as_ref()
     }
 
+    fn row_parts(&self) -> Option<&[u8]> {
+        let sym = self.symbolic.as_ref()?;
+        (sym.task_roots.len() == 2).then_some(sym.row_part.as_slice())
+    }
+
     fn increase_quality(&mut self) -> bool {
         let p = &mut self.params;
         if p.threshold >= p.max_threshold {
@@ -552,6 +560,14 @@ impl Symbolic {
             },
             PARALLEL_TASKS,
         );
+        let mut row_part = vec![super::SEPARATOR; n];
+        for t in 0..schedule.task_roots.len().min(2) {
+            for &s in &schedule.order[schedule.task_begin[t]..schedule.task_begin[t + 1]] {
+                for c in sn_begin[s]..sn_begin[s + 1] {
+                    row_part[fwd[c]] = t as u8;
+                }
+            }
+        }
         // The permuted lower triangle, by column, with the source positions.
         let nnz = pattern.nnz();
         let mut count = vec![0usize; n + 1];
@@ -607,6 +623,7 @@ impl Symbolic {
             task_begin: schedule.task_begin,
             task_roots: schedule.task_roots,
             top_plan: schedule.top_plan,
+            row_part,
             a_ptr,
             a_row,
             a_src,
@@ -1519,6 +1536,32 @@ mod tests {
             zero: 0,
         };
         (pattern, values, inertia)
+    }
+
+    /// The parts reported for a cut tree are its two tasks' rows, which share no entry of
+    /// the matrix, and the top's; before the analysis there are none.
+    #[test]
+    fn row_parts_share_no_entry() {
+        let (pattern, values, _) = chain_kkt(400);
+        let mut mf = Multifrontal::new(crate::KktOrdering::Amd);
+        mf.analyze(&pattern).unwrap();
+        assert!(mf.row_parts().is_none());
+        mf.factorize(&values).unwrap();
+        let parts = mf.row_parts().expect("two parts").to_vec();
+        let count = |p: u8| parts.iter().filter(|&&x| x == p).count();
+        assert!(count(0) > 0 && count(1) > 0 && count(super::super::SEPARATOR) > 0);
+        for j in 0..pattern.dim {
+            for &i in &pattern.row_idx[pattern.col_ptr[j]..pattern.col_ptr[j + 1]] {
+                assert!(
+                    parts[i] == parts[j]
+                        || parts[i] == super::super::SEPARATOR
+                        || parts[j] == super::super::SEPARATOR,
+                    "entry ({i}, {j}) joins parts {} and {}",
+                    parts[i],
+                    parts[j]
+                );
+            }
+        }
     }
 
     /// The tree of a long chain is cut into two tasks; run on two threads they give the

@@ -7,7 +7,9 @@
 //! largest entry of a column) meaningful on a matrix whose entries span many orders of
 //! magnitude, as KKT matrices of badly scaled NLPs do.
 
-use super::{Inertia, LinearSolver, LinearSolverError, SymmetricPattern};
+use super::{
+    Inertia, LinearSolver, LinearSolverError, SpinningWorker, SymmetricPattern, SEPARATOR,
+};
 
 /// Ruiz's symmetric infinity-norm equilibration of the matrix with upper-triangle `values`
 /// in `pattern`: at most `sweeps` passes of `d_i ← d_i / sqrt(max_j |d_i a_ij d_j|)`, stopping
@@ -38,76 +40,286 @@ impl Equilibration {
         row_max.resize(n, 0.0);
         root.resize(n, 0.0);
         for sweep in 0..sweeps {
+            row_max.iter_mut().for_each(|r| *r = 0.0);
             // Before the first division every d_i is 1, and d_i |a_ij| d_j = |a_ij| exactly.
             if sweep == 0 {
-                row_maxima::<false>(pattern, values, d, row_max);
+                row_maxima::<false>(pattern, values, d, 0..n, row_max);
             } else {
-                row_maxima::<true>(pattern, values, d, row_max);
+                row_maxima::<true>(pattern, values, d, 0..n, row_max);
             }
             // The divisions in a loop of their own, which runs several to an instruction
-            // (they were a third of a sweep's time); rows that are zero (or not finite)
-            // divide by exactly 1.
+            // (they were a third of a sweep's time).
             for (s, &r) in root.iter_mut().zip(row_max.iter()) {
-                *s = if r > 0.0 && r < f64::INFINITY {
-                    r.sqrt()
-                } else {
-                    1.0
-                };
+                *s = root_of(r);
             }
             for (di, &s) in d.iter_mut().zip(root.iter()) {
                 *di /= s;
             }
-            let balanced = row_max
-                .iter()
-                .all(|&r| !(r > 0.0 && r < f64::INFINITY) || (1.0 - r).abs() <= 0.1);
-            if balanced {
+            if row_max.iter().all(|&r| is_balanced(r)) {
                 break;
             }
         }
     }
 }
 
-/// `row_max[i] = max_j d_i |a_ij| d_j` over both triangles (with every `d_i` taken as 1
-/// unless `SCALED`). `|d_i a_ij d_j| = d_i |a_ij| d_j` exactly (rounding is symmetric in
+/// The divisor of `d_i` for the row maximum `r`: `sqrt(r)`, or exactly 1 for rows that are
+/// zero (or not finite).
+fn root_of(r: f64) -> f64 {
+    if r > 0.0 && r < f64::INFINITY {
+        r.sqrt()
+    } else {
+        1.0
+    }
+}
+
+/// Whether a row with maximum `r` counts as equilibrated: within 10 % of 1, or zero.
+fn is_balanced(r: f64) -> bool {
+    !(r > 0.0 && r < f64::INFINITY) || (1.0 - r).abs() <= 0.1
+}
+
+/// The larger of `a` and `b` as a select, not a branch (which entry is largest is
+/// unpredictable; measured 1.4x faster).
+fn larger(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The equilibration split along the inner solver's two parts ([`LinearSolver::row_parts`]):
+/// each part's columns, and its entries in separator columns, are swept on the thread that
+/// factorizes that part, with its own copies of `D` and of the row maxima; the entries
+/// between separator rows, and the separator rows' `D`, on this thread. Rows of different
+/// parts share no entry, so a part's own row maxima are complete without the other part and
+/// only the separator's are merged; maxima do not depend on the order they are taken in,
+/// so `D` has the bits of the sweeps over the whole matrix.
+struct PartedSweeps {
+    parts: [PartSweep; 2],
+    /// Entries `(position, row, column)` with both ends in the separator.
+    separator_entries: Vec<(usize, usize, usize)>,
+    separator_rows: Vec<usize>,
+    /// Row maxima of `separator_entries` (indexed by row).
+    separator_max: Vec<f64>,
+}
+
+/// One part's share of [`PartedSweeps`].
+struct PartSweep {
+    /// The part's columns (every entry of one is in a row of the part or of the separator).
+    columns: Vec<usize>,
+    /// Entries `(position, row, column)` of separator columns in the part's rows.
+    entries: Vec<(usize, usize, usize)>,
+    rows: Vec<usize>,
+    /// `D`, current on the part's and the separator's rows.
+    d: Vec<f64>,
+    row_max: Vec<f64>,
+}
+
+impl PartedSweeps {
+    /// The split of `pattern` by `parts` (see [`LinearSolver::row_parts`]), or `None` if
+    /// `parts` is not such a split (a wrong length, another value, or an entry that joins
+    /// the two parts).
+    fn new(pattern: &SymmetricPattern, parts: &[u8]) -> Option<PartedSweeps> {
+        let n = pattern.dim;
+        if parts.len() != n || parts.iter().any(|&p| p > 1 && p != SEPARATOR) {
+            return None;
+        }
+        let mut split = [0u8, 1].map(|_| PartSweep {
+            columns: Vec::new(),
+            entries: Vec::new(),
+            rows: Vec::new(),
+            d: vec![1.0; n],
+            row_max: vec![0.0; n],
+        });
+        let mut separator_entries = Vec::new();
+        let mut separator_rows = Vec::new();
+        for j in 0..n {
+            match parts[j] {
+                SEPARATOR => {
+                    separator_rows.push(j);
+                    for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
+                        let i = pattern.row_idx[k];
+                        match parts[i] {
+                            SEPARATOR => separator_entries.push((k, i, j)),
+                            p => split[usize::from(p)].entries.push((k, i, j)),
+                        }
+                    }
+                }
+                p => {
+                    let rows = &pattern.row_idx[pattern.col_ptr[j]..pattern.col_ptr[j + 1]];
+                    if rows.iter().any(|&i| parts[i] != p && parts[i] != SEPARATOR) {
+                        return None;
+                    }
+                    split[usize::from(p)].columns.push(j);
+                    split[usize::from(p)].rows.push(j);
+                }
+            }
+        }
+        Some(PartedSweeps {
+            parts: split,
+            separator_entries,
+            separator_rows,
+            separator_max: vec![0.0; n],
+        })
+    }
+
+    /// `d` becomes [`ruiz_scaling`]`(pattern, values, sweeps)`, each part swept on the
+    /// thread that factorizes it (`worker` the second part's).
+    fn compute(
+        &mut self,
+        pattern: &SymmetricPattern,
+        values: &[f64],
+        sweeps: usize,
+        worker: &SpinningWorker,
+        d: &mut Vec<f64>,
+    ) {
+        let PartedSweeps {
+            parts: [first, second],
+            separator_entries,
+            separator_rows,
+            separator_max,
+        } = self;
+        for part in [&mut *first, &mut *second] {
+            part.d.iter_mut().for_each(|v| *v = 1.0);
+        }
+        for sweep in 0..sweeps {
+            let scaled = sweep > 0;
+            let (second_balanced, first_balanced) = worker.join(
+                || second.sweep(pattern, values, separator_rows, scaled),
+                || {
+                    let balanced = first.sweep(pattern, values, separator_rows, scaled);
+                    for &i in separator_rows.iter() {
+                        separator_max[i] = 0.0;
+                    }
+                    if scaled {
+                        entry_maxima::<true>(separator_entries, values, &first.d, separator_max);
+                    } else {
+                        entry_maxima::<false>(separator_entries, values, &first.d, separator_max);
+                    }
+                    balanced
+                },
+            );
+            let mut balanced = first_balanced && second_balanced;
+            for &i in separator_rows.iter() {
+                let r = larger(
+                    larger(first.row_max[i], second.row_max[i]),
+                    separator_max[i],
+                );
+                let di = first.d[i] / root_of(r);
+                first.d[i] = di;
+                second.d[i] = di;
+                balanced &= is_balanced(r);
+            }
+            if balanced {
+                break;
+            }
+        }
+        d.clear();
+        d.extend_from_slice(&first.d);
+        for &i in &second.rows {
+            d[i] = second.d[i];
+        }
+    }
+}
+
+impl PartSweep {
+    /// One sweep over the part's entries (every `d_i` taken as 1 unless `scaled`): the row
+    /// maxima of its own rows (complete) and of the separator's rows (its share), then `D`
+    /// of its own rows. Returns whether its own rows were balanced.
+    fn sweep(
+        &mut self,
+        pattern: &SymmetricPattern,
+        values: &[f64],
+        separator_rows: &[usize],
+        scaled: bool,
+    ) -> bool {
+        let PartSweep {
+            columns,
+            entries,
+            rows,
+            d,
+            row_max,
+        } = self;
+        for &i in rows.iter().chain(separator_rows) {
+            row_max[i] = 0.0;
+        }
+        let columns = columns.iter().copied();
+        if scaled {
+            row_maxima::<true>(pattern, values, d, columns, row_max);
+            entry_maxima::<true>(entries, values, d, row_max);
+        } else {
+            row_maxima::<false>(pattern, values, d, columns, row_max);
+            entry_maxima::<false>(entries, values, d, row_max);
+        }
+        let mut balanced = true;
+        for &i in rows.iter() {
+            let r = row_max[i];
+            d[i] /= root_of(r);
+            balanced &= is_balanced(r);
+        }
+        balanced
+    }
+}
+
+/// `d_i |a_ij| d_j` (`|a_ij|` unless `SCALED`) of entry `(position, i, j)` of `values`,
+/// in the order of [`row_maxima`].
+fn scaled_magnitude<const SCALED: bool>(d: &[f64], i: usize, v: f64, dj: f64) -> f64 {
+    if SCALED {
+        d[i] * v.abs() * dj
+    } else {
+        v.abs()
+    }
+}
+
+/// `row_max[i] = max(row_max[i], max_j d_i |a_ij| d_j)` over both triangles of the
+/// upper-triangle `columns` (with every `d_i` taken as 1 unless `SCALED`); `row_max` is
+/// indexed by row. `|d_i a_ij d_j| = d_i |a_ij| d_j` exactly (rounding is symmetric in
 /// sign), and the maxima of column j's own row can be gathered in a register: entries of
 /// later columns reach row j only through their row index.
 fn row_maxima<const SCALED: bool>(
     pattern: &SymmetricPattern,
     values: &[f64],
     d: &[f64],
+    columns: impl Iterator<Item = usize>,
     row_max: &mut [f64],
 ) {
-    row_max.iter_mut().for_each(|r| *r = 0.0);
-    // The maxima are selects, not branches (which entry is largest is unpredictable;
-    // measured 1.4x faster), and column j's own maximum is kept in two halves, so that the
-    // chain of dependent comparisons is half as long; the maxima are the same.
-    let larger = |a: f64, b: f64| if a > b { a } else { b };
-    let scaled = |i: usize, v: f64, dj: f64| {
-        if SCALED {
-            d[i] * v.abs() * dj
-        } else {
-            v.abs()
-        }
-    };
-    for j in 0..pattern.dim {
+    // Column j's own maximum is kept in two halves, so that the chain of dependent
+    // comparisons is half as long; the maxima are the same.
+    for j in columns {
         let dj = if SCALED { d[j] } else { 1.0 };
         let (mut even, mut odd) = (0.0f64, 0.0f64);
         let range = pattern.col_ptr[j]..pattern.col_ptr[j + 1];
         let (rows, vals) = (&pattern.row_idx[range.clone()], &values[range]);
         let (row_pairs, val_pairs) = (rows.chunks_exact(2), vals.chunks_exact(2));
         if let (&[i], &[v]) = (row_pairs.remainder(), val_pairs.remainder()) {
-            let a = scaled(i, v, dj);
+            let a = scaled_magnitude::<SCALED>(d, i, v, dj);
             row_max[i] = larger(a, row_max[i]);
             odd = a;
         }
         for (r, v) in row_pairs.zip(val_pairs) {
-            let (a0, a1) = (scaled(r[0], v[0], dj), scaled(r[1], v[1], dj));
+            let a0 = scaled_magnitude::<SCALED>(d, r[0], v[0], dj);
+            let a1 = scaled_magnitude::<SCALED>(d, r[1], v[1], dj);
             row_max[r[0]] = larger(a0, row_max[r[0]]);
             row_max[r[1]] = larger(a1, row_max[r[1]]);
             even = larger(a0, even);
             odd = larger(a1, odd);
         }
         row_max[j] = larger(larger(even, odd), row_max[j]);
+    }
+}
+
+/// [`row_maxima`] over single entries `(position, row, column)`.
+fn entry_maxima<const SCALED: bool>(
+    entries: &[(usize, usize, usize)],
+    values: &[f64],
+    d: &[f64],
+    row_max: &mut [f64],
+) {
+    for &(k, i, j) in entries {
+        let dj = if SCALED { d[j] } else { 1.0 };
+        let a = scaled_magnitude::<SCALED>(d, i, values[k], dj);
+        row_max[i] = larger(a, row_max[i]);
+        row_max[j] = larger(a, row_max[j]);
     }
 }
 
@@ -138,6 +350,9 @@ pub struct Scaled<S> {
     scaled: Vec<f64>,
     /// `D` (in `d`) and its work vectors.
     scaling: Equilibration,
+    /// The sweeps split along the inner solver's parts, once it reports them (`parts_read`).
+    parted: Option<PartedSweeps>,
+    parts_read: bool,
 }
 
 impl<S: LinearSolver> Scaled<S> {
@@ -150,6 +365,8 @@ impl<S: LinearSolver> Scaled<S> {
             pattern: None,
             scaled: Vec::new(),
             scaling: Equilibration::default(),
+            parted: None,
+            parts_read: false,
         }
     }
 
@@ -169,6 +386,8 @@ impl<S: LinearSolver> LinearSolver for Scaled<S> {
         self.inner.analyze(pattern)?;
         self.pattern = Some(pattern.clone());
         self.scaling.d.clear();
+        self.parted = None;
+        self.parts_read = false;
         Ok(())
     }
 
@@ -186,10 +405,23 @@ impl<S: LinearSolver> LinearSolver for Scaled<S> {
         if values.iter().any(|v| !v.is_finite()) {
             return Err(LinearSolverError::Singular);
         }
-        self.scaling.compute(pattern, values, self.sweeps);
+        // With two parts factorized side by side, each part's sweeps run on its thread.
+        match (self.inner.helper(), &mut self.parted) {
+            (Some(worker), Some(parted)) => {
+                parted.compute(pattern, values, self.sweeps, worker, &mut self.scaling.d)
+            }
+            _ => self.scaling.compute(pattern, values, self.sweeps),
+        }
         self.scaled.resize(values.len(), 0.0);
         scale_values(pattern, values, &self.scaling.d, &mut self.scaled);
-        self.inner.factorize(&self.scaled)
+        let result = self.inner.factorize(&self.scaled);
+        if !self.parts_read {
+            if let Some(parts) = self.inner.row_parts() {
+                self.parts_read = true;
+                self.parted = PartedSweeps::new(pattern, parts);
+            }
+        }
+        result
     }
 
     fn increase_quality(&mut self) -> bool {
@@ -198,6 +430,10 @@ impl<S: LinearSolver> LinearSolver for Scaled<S> {
 
     fn helper(&self) -> Option<&super::SpinningWorker> {
         self.inner.helper()
+    }
+
+    fn row_parts(&self) -> Option<&[u8]> {
+        self.inner.row_parts()
     }
 
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
@@ -221,6 +457,72 @@ impl<S: LinearSolver> LinearSolver for Scaled<S> {
 mod tests {
     use super::*;
 
+    /// Split along two parts that share no entry, the sweeps on two threads give the whole
+    /// matrix's scaling bit for bit: cold, with the early exit, and with the buffers reused.
+    #[test]
+    fn parted_sweeps_match_the_whole_matrix_bit_for_bit() {
+        // Rows 0..40 are part 0, 40..80 part 1, 80..86 the separator: a chain in each part,
+        // some rows of each part coupled to separator rows, a chain in the separator.
+        let n = 86;
+        let mut entries: Vec<(usize, usize)> = Vec::new();
+        for i in (0..39).chain(40..79).chain(80..85) {
+            entries.push((i, i + 1));
+        }
+        for i in (0..80).step_by(7) {
+            entries.push((i, 80 + i % 6));
+        }
+        let (p, pos) = SymmetricPattern::from_entries(n, &entries);
+        // Magnitudes 10^-6..10^6 of both signs, from a fixed sequence.
+        let mut values = vec![0.0; p.nnz()];
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        for v in values.iter_mut() {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+            *v = 10f64.powf(12.0 * u - 6.0) * if state & 1 == 0 { 1.0 } else { -1.0 };
+        }
+        assert_eq!(pos.len(), entries.len());
+        let parts: Vec<u8> = (0..n)
+            .map(|i| match i {
+                0..40 => 0,
+                40..80 => 1,
+                _ => SEPARATOR,
+            })
+            .collect();
+        let worker = SpinningWorker::start(std::time::Duration::from_millis(2), false)
+            .expect("a worker thread");
+        let mut parted = PartedSweeps::new(&p, &parts).expect("a valid split");
+        let mut d = Vec::new();
+        for sweeps in [1, 3, 40, 3] {
+            parted.compute(&p, &values, sweeps, &worker, &mut d);
+            assert_eq!(d, ruiz_scaling(&p, &values, sweeps), "{sweeps} sweeps");
+        }
+        // Parts that share an entry, or another part number, are no split.
+        let mut joined = parts.clone();
+        joined[1] = 1;
+        assert!(PartedSweeps::new(&p, &joined).is_none());
+        joined[1] = 2;
+        assert!(PartedSweeps::new(&p, &joined).is_none());
+        // 40 sweeps end early, balanced.
+        let rows = scaled_row_max(&p, &values, &ruiz_scaling(&p, &values, 40));
+        assert!(rows.iter().all(|&r| is_balanced(r)));
+    }
+
+    /// The largest scaled magnitude of each row of `D A D`.
+    fn scaled_row_max(p: &SymmetricPattern, values: &[f64], d: &[f64]) -> Vec<f64> {
+        let mut row_max = vec![0.0f64; p.dim];
+        for j in 0..p.dim {
+            for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                let i = p.row_idx[k];
+                let a = (d[i] * values[k] * d[j]).abs();
+                row_max[i] = row_max[i].max(a);
+                row_max[j] = row_max[j].max(a);
+            }
+        }
+        row_max
+    }
+
     /// A matrix whose entries span 1e-6..1e9 is equilibrated to row norms within 10 % of 1,
     /// and its zero row keeps `d = 1`.
     #[test]
@@ -233,15 +535,7 @@ mod tests {
         }
         let d = ruiz_scaling(&p, &values, 30);
         assert_eq!(d[3], 1.0);
-        let mut row_max = [0.0f64; 4];
-        for j in 0..4 {
-            for k in p.col_ptr[j]..p.col_ptr[j + 1] {
-                let i = p.row_idx[k];
-                let a = (d[i] * values[k] * d[j]).abs();
-                row_max[i] = row_max[i].max(a);
-                row_max[j] = row_max[j].max(a);
-            }
-        }
+        let row_max = scaled_row_max(&p, &values, &d);
         for r in &row_max[..3] {
             assert!((r - 1.0).abs() <= 0.1, "{row_max:?}");
         }
