@@ -292,6 +292,10 @@ pub(crate) enum CorrectionFailure {
 }
 
 impl InertiaCorrection {
+    /// IPOPT's next trial δ_w after `current` (0: the first perturbed trial): from the
+    /// last iteration's δ_w down by `perturb_dec_fact`, then up by `perturb_inc_fact`, or by
+    /// `perturb_inc_fact_first` while there is no last δ_w or the trial has grown past
+    /// 1e5 times it (`get_deltas_for_wrong_inertia`).
     fn next_delta_w(&self, current: f64, s: &Settings) -> f64 {
         if current == 0.0 {
             if self.delta_w_last == 0.0 {
@@ -299,7 +303,7 @@ impl InertiaCorrection {
             } else {
                 (s.perturb_dec_fact * self.delta_w_last).max(s.min_hessian_perturbation)
             }
-        } else if self.delta_w_last == 0.0 {
+        } else if self.delta_w_last == 0.0 || 1e5 * self.delta_w_last < current {
             s.perturb_inc_fact_first * current
         } else {
             s.perturb_inc_fact * current
@@ -642,6 +646,36 @@ mod tests {
         // The normal step carries the constraint: J dx = −c (up to the δ_c that the
         // singular trial at δ_w = 1 switched on).
         assert!((sol[0] - (-0.5)).abs() < 1e-6, "sol = {sol:?}");
+    }
+
+    /// IPOPT's trial sequence for δ_w: with no last δ_w, `1e-4` then ×100; with one, from a
+    /// third of it up by ×8 until the trial passes 1e5 times it, then by ×100.
+    #[test]
+    fn delta_w_trials_follow_ipopt() {
+        let s = Settings::default();
+        let trials = |last: f64, count: usize| -> Vec<f64> {
+            let ic = InertiaCorrection {
+                delta_w_last: last,
+                ..Default::default()
+            };
+            let mut out = vec![ic.next_delta_w(0.0, &s)];
+            while out.len() < count {
+                out.push(ic.next_delta_w(*out.last().unwrap(), &s));
+            }
+            out
+        };
+        assert_eq!(trials(0.0, 3), [1e-4, 1e-2, 1.0]);
+        let from_last = trials(1e-10, 9);
+        let mut want = 1e-10 / 3.0;
+        for (k, &t) in from_last.iter().enumerate() {
+            assert!(
+                (t - want).abs() <= 1e-12 * want,
+                "trial {k}: {t:e} against {want:e}"
+            );
+            want *= if want > 1e5 * 1e-10 { 100.0 } else { 8.0 };
+        }
+        // The ninth trial is ×100 from the eighth (7e-5 > 1e5 · 1e-10), not ×8.
+        assert!(from_last[8] > 5e-3, "{from_last:?}");
     }
 
     /// The margin of the test itself on a hand-computed case:
