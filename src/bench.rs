@@ -1,7 +1,7 @@
 //! `spinejump bench`: wall time of the sample setup from the static guess, with the solver's
 //! split between function evaluation, factorization and the rest, and the same solves on one
 //! thread (`parallel_factorization = false`: neither the factorization's second thread nor
-//! the Hessian evaluated ahead on it) as the baseline of its two threads; with `--vs-ipopt` (cargo
+//! the Hessian and constraints evaluated beside on it) as the baseline of its two threads; with `--vs-ipopt` (cargo
 //! feature `ipopt`) the identical NLP from the identical start solved by IPOPT beside it;
 //! with `--sweep-point` where the time of a warm-started sweep point goes; with
 //! `--warm-recipes` what the warm-start options buy where the solver converges.
@@ -43,7 +43,7 @@ pub struct BenchRow {
     pub setup: f64,
     pub ours: Timing,
     /// The same solves on one thread (`parallel_factorization = false`: no parallel subtree
-    /// tasks, no Hessian evaluated ahead): the baseline of the second thread, measured in the
+    /// tasks, no Hessian and constraints evaluated beside): the baseline of the second thread, measured in the
     /// same run.
     pub one_thread: Timing,
     /// IPOPT on the same NLP and start (only with `--vs-ipopt`).

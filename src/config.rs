@@ -241,8 +241,8 @@ pub struct SolverConfig {
     pub objective: ObjectiveForm,
     /// Run the factorization's two independent subtree tasks on two threads when a core is
     /// free (not inside sweeps with several jobs or multi-start, which already use the
-    /// cores), the second thread also evaluating the next Hessian during the line search;
-    /// results are bit-identical either way. Default true.
+    /// cores), the second thread also evaluating the trial point's Hessian and constraints
+    /// during the line search; results are bit-identical either way. Default true.
     pub parallel_factorization: bool,
 }
 

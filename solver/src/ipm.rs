@@ -137,12 +137,18 @@ struct Evals {
 }
 
 fn evaluate(nlp: &dyn InternalNlp, w: &[f64]) -> Result<Evals, String> {
+    let mut ev = evaluate_except_constraints(nlp, w)?;
+    nlp.constraints(w, &mut ev.c).map_err(|e| e.to_string())?;
+    Ok(ev)
+}
+
+/// [`evaluate`] without the constraints (`c` left zero), for when they are evaluated beside.
+fn evaluate_except_constraints(nlp: &dyn InternalNlp, w: &[f64]) -> Result<Evals, String> {
     let mut grad = vec![0.0; nlp.n()];
-    let mut c = vec![0.0; nlp.m()];
+    let c = vec![0.0; nlp.m()];
     let mut jac = vec![0.0; nlp.jacobian_structure().len()];
     let f = nlp.objective(w).map_err(|e| e.to_string())?;
     nlp.gradient(w, &mut grad).map_err(|e| e.to_string())?;
-    nlp.constraints(w, &mut c).map_err(|e| e.to_string())?;
     nlp.jacobian_values(w, &mut jac)
         .map_err(|e| e.to_string())?;
     Ok(Evals { f, grad, c, jac })
@@ -830,23 +836,39 @@ fn run(
             let trial = match kkt.helper() {
                 // The first trial is usually accepted: its Hessian (for the next iteration,
                 // at the multipliers the step then gives) is evaluated on the helper thread
-                // meanwhile.
+                // meanwhile, and so are its constraints, which take about as long as the
+                // objective, gradient and Jacobian here take beyond the Hessian.
                 Some(worker) if trials == 1 && !in_resto => {
                     let y_trial: Vec<f64> =
                         it.y.iter().zip(&dy).map(|(y, d)| y + alpha * d).collect();
-                    let mut trial = None;
-                    let ahead = nlp.hessian_beside(
+                    let mut c = vec![0.0; m];
+                    let mut rest = None;
+                    let beside = nlp.evaluate_beside(
                         &trial_w,
                         1.0,
                         &y_trial,
                         &mut hess_ahead,
+                        &mut c,
                         worker,
-                        &mut || trial = Some(evaluate(nlp, &trial_w)),
+                        &mut || rest = Some(evaluate_except_constraints(nlp, &trial_w)),
                     );
-                    if let Some(Ok(())) = ahead {
-                        ahead_at = Some((trial_w.clone(), y_trial));
+                    let rest = rest.expect("evaluate_beside runs the local evaluation");
+                    match beside {
+                        Some(beside) => {
+                            if beside.hessian.is_ok() {
+                                ahead_at = Some((trial_w.clone(), y_trial));
+                            }
+                            rest.and_then(|ev| {
+                                beside.constraints.map_err(|e| e.to_string())?;
+                                Ok(Evals { c, ..ev })
+                            })
+                        }
+                        None => rest.and_then(|mut ev| {
+                            nlp.constraints(&trial_w, &mut ev.c)
+                                .map_err(|e| e.to_string())?;
+                            Ok(ev)
+                        }),
                     }
-                    trial.expect("hessian_beside runs the local evaluation")
                 }
                 _ => evaluate(nlp, &trial_w),
             };

@@ -85,9 +85,9 @@ pub struct WarmStart {
 pub struct Statistics {
     pub iterations: usize,
     pub wall_time: Duration,
-    /// Time spent in the problem's callbacks on the solving thread (a Hessian evaluated ahead
-    /// on the second thread, see [`Statistics::hessians_ahead`], overlaps other work and is
-    /// not counted).
+    /// Time spent in the problem's callbacks on the solving thread (the Hessian and
+    /// constraints evaluated beside on the second thread, see [`Statistics::hessians_ahead`],
+    /// overlap other work and are not counted).
     pub function_evaluation_time: Duration,
     /// Time spent in the numeric factorization and solves of the KKT system.
     pub factorization_time: Duration,

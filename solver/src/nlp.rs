@@ -41,22 +41,32 @@ pub(crate) trait InternalNlp {
     fn uses_quasi_newton_pairs(&self) -> bool {
         false
     }
-    /// Runs `local` here and, if this NLP can, [`InternalNlp::hessian_values`] at the same
-    /// time on `worker`; returns the Hessian's outcome if it was evaluated (`None`: only
-    /// `local` ran). `local` must not evaluate the Hessian itself.
-    fn hessian_beside(
+    /// Runs `local` here and, if this NLP can, at the same time on `worker`
+    /// [`InternalNlp::hessian_values`] at `(w, sigma, y)` into `v` and then
+    /// [`InternalNlp::constraints`] at `w` into `c`; returns their outcomes if they were
+    /// evaluated (`None`: only `local` ran, `v` and `c` are untouched). `local` must
+    /// evaluate neither.
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate_beside(
         &self,
         w: &[f64],
         sigma: f64,
         y: &[f64],
         v: &mut [f64],
+        c: &mut [f64],
         worker: &crate::linear::SpinningWorker,
         local: &mut dyn FnMut(),
-    ) -> Option<EvalResult> {
-        let _ = (w, sigma, y, v, worker);
+    ) -> Option<Beside> {
+        let _ = (w, sigma, y, v, c, worker);
         local();
         None
     }
+}
+
+/// The outcomes of [`InternalNlp::evaluate_beside`].
+pub(crate) struct Beside {
+    pub hessian: EvalResult,
+    pub constraints: EvalResult,
 }
 
 fn finite(values: &[f64], what: &str) -> EvalResult {
@@ -76,8 +86,8 @@ pub(crate) struct ScaledProblem<'a> {
     free: Vec<usize>,
     /// Values of all variables with the free ones overwritten per evaluation.
     x_full: RefCell<Vec<f64>>,
-    /// The same for the Hessian alone, which may run beside the other evaluations
-    /// ([`InternalNlp::hessian_beside`]).
+    /// The same for the evaluations that may run beside the others
+    /// ([`InternalNlp::evaluate_beside`]).
     x_hessian: RefCell<Vec<f64>>,
     /// Kept rows: user row index.
     rows: Vec<usize>,
@@ -101,6 +111,8 @@ pub(crate) struct ScaledProblem<'a> {
     hess_keep: Vec<Option<usize>>,
     hess_user: RefCell<Vec<f64>>,
     c_full: RefCell<Vec<f64>>,
+    /// The user's constraint values evaluated beside the others.
+    c_beside: RefCell<Vec<f64>>,
     g_full: RefCell<Vec<f64>>,
     lambda_full: RefCell<Vec<f64>>,
     pub eval_time: Cell<Duration>,
@@ -317,6 +329,7 @@ impl<'a> ScaledProblem<'a> {
             hess_structure,
             hess_keep,
             c_full: RefCell::new(vec![0.0; m]),
+            c_beside: RefCell::new(vec![0.0; m]),
             g_full: RefCell::new(vec![0.0; n]),
             lambda_full: RefCell::new(vec![0.0; m]),
             eval_time: Cell::new(Duration::ZERO),
@@ -361,6 +374,19 @@ impl<'a> ScaledProblem<'a> {
             lam[r] = y[k] * self.row_scale[k];
         }
         (x, lam)
+    }
+
+    /// The internal constraint values `c` at `w` from the user's `cf`: each kept row scaled,
+    /// less its right-hand side or its slack.
+    fn constraint_outputs(&self, w: &[f64], cf: &[f64], c: &mut [f64]) -> EvalResult {
+        finite(cf, "the constraints")?;
+        for (k, &r) in self.rows.iter().enumerate() {
+            c[k] = match self.slack_of[k] {
+                None => self.row_scale[k] * (cf[r] - self.rhs[k]),
+                Some(s) => self.row_scale[k] * cf[r] - w[self.n_free + s],
+            };
+        }
+        Ok(())
     }
 
     /// The internal Hessian values `v` from the user's `hu`.
@@ -456,14 +482,7 @@ impl InternalNlp for ScaledProblem<'_> {
         let x = self.load(w);
         let mut cf = self.c_full.borrow_mut();
         self.timed(|| self.problem.constraints(&x, &mut cf))?;
-        finite(&cf, "the constraints")?;
-        for (k, &r) in self.rows.iter().enumerate() {
-            c[k] = match self.slack_of[k] {
-                None => self.row_scale[k] * (cf[r] - self.rhs[k]),
-                Some(s) => self.row_scale[k] * cf[r] - w[self.n_free + s],
-            };
-        }
-        Ok(())
+        self.constraint_outputs(w, &cf, c)
     }
     fn jacobian_structure(&self) -> &[(usize, usize)] {
         &self.jac_structure
@@ -497,30 +516,138 @@ impl InternalNlp for ScaledProblem<'_> {
         })?;
         self.hessian_outputs(&hu, v)
     }
-    fn hessian_beside(
+    fn evaluate_beside(
         &self,
         w: &[f64],
         sigma: f64,
         y: &[f64],
         v: &mut [f64],
+        c: &mut [f64],
         worker: &crate::linear::SpinningWorker,
         local: &mut dyn FnMut(),
-    ) -> Option<EvalResult> {
+    ) -> Option<Beside> {
         let Some(problem) = self.problem.concurrent() else {
             local();
             return None;
         };
-        // The Hessian's own buffers: `local`'s evaluations use the others.
+        // Buffers of their own: `local`'s evaluations use the others. The constraints read
+        // the Hessian's user point, which is `w`'s.
         let (x, lam) = self.hessian_inputs(w, y);
         let mut hu = self.hess_user.borrow_mut();
-        let (x_user, lam_user, hu_user) = (&x[..], &lam[..], &mut hu[..]);
+        let mut cu = self.c_beside.borrow_mut();
+        let (x_user, lam_user, hu_user, cu_user) = (&x[..], &lam[..], &mut hu[..], &mut cu[..]);
         let sigma_user = sigma * self.obj_scale;
-        // Its time is not added to `eval_time`: it overlaps the solving thread's work, and
+        // Their time is not added to `eval_time`: it overlaps the solving thread's work, and
         // `eval_time` is part of that thread's wall-time split.
-        let (result, ()) = worker.join(
-            move || problem.hessian_values(x_user, sigma_user, lam_user, hu_user),
+        let ((hessian, constraints), ()) = worker.join(
+            move || {
+                let hessian = problem.hessian_values(x_user, sigma_user, lam_user, hu_user);
+                (hessian, problem.constraints(x_user, cu_user))
+            },
             local,
         );
-        Some(result.and_then(|()| self.hessian_outputs(&hu, v)))
+        Some(Beside {
+            hessian: hessian.and_then(|()| self.hessian_outputs(&hu, v)),
+            constraints: constraints.and_then(|()| self.constraint_outputs(w, &cu, c)),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linear::SpinningWorker;
+    use crate::{EvalError, Problem};
+
+    /// `min x0² + x1²` subject to `1 ≤ x0 + x1² ≤ 4` (a slack) and `x0 − x1 = 0.5`, whose
+    /// first constraint fails for `x0 > 10`; its calls may run on two threads.
+    struct Bowl;
+
+    impl Problem for Bowl {
+        fn num_variables(&self) -> usize {
+            2
+        }
+        fn num_constraints(&self) -> usize {
+            2
+        }
+        fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+            lower.fill(-20.0);
+            upper.fill(20.0);
+        }
+        fn constraint_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+            lower.copy_from_slice(&[1.0, 0.5]);
+            upper.copy_from_slice(&[4.0, 0.5]);
+        }
+        fn initial_point(&self, x: &mut [f64]) {
+            x.copy_from_slice(&[1.0, 1.0]);
+        }
+        fn objective(&self, x: &[f64]) -> EvalResult<f64> {
+            Ok(x[0] * x[0] + x[1] * x[1])
+        }
+        fn gradient(&self, x: &[f64], g: &mut [f64]) -> EvalResult {
+            g.copy_from_slice(&[2.0 * x[0], 2.0 * x[1]]);
+            Ok(())
+        }
+        fn constraints(&self, x: &[f64], c: &mut [f64]) -> EvalResult {
+            if x[0] > 10.0 {
+                return Err(EvalError("outside the domain".into()));
+            }
+            c.copy_from_slice(&[x[0] + x[1] * x[1], x[0] - x[1]]);
+            Ok(())
+        }
+        fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+            vec![(0, 0), (0, 1), (1, 0), (1, 1)]
+        }
+        fn jacobian_values(&self, x: &[f64], v: &mut [f64]) -> EvalResult {
+            v.copy_from_slice(&[1.0, 2.0 * x[1], 1.0, -1.0]);
+            Ok(())
+        }
+        fn hessian_structure(&self) -> Vec<(usize, usize)> {
+            vec![(0, 0), (1, 1)]
+        }
+        fn hessian_values(&self, _x: &[f64], sigma: f64, l: &[f64], v: &mut [f64]) -> EvalResult {
+            v.copy_from_slice(&[2.0 * sigma, 2.0 * sigma + 2.0 * l[0]]);
+            Ok(())
+        }
+        fn concurrent(&self) -> Option<&(dyn Problem + Sync)> {
+            Some(self)
+        }
+    }
+
+    /// Beside the local work, the Hessian and the constraints come out as the plain calls
+    /// give them, bit for bit; a failing constraint evaluation there is reported as such,
+    /// with the Hessian still delivered.
+    #[test]
+    fn evaluations_beside_equal_the_plain_ones_and_report_failures() {
+        let sp = ScaledProblem::new(&Bowl, &Settings::default(), &[1.0, 1.0], true)
+            .unwrap()
+            .unwrap();
+        assert_eq!(sp.m(), 2);
+        let worker = SpinningWorker::start(std::time::Duration::from_millis(2), false)
+            .expect("a worker thread");
+        let y = [0.7, -1.3];
+        for (w, constraints_ok) in [([0.4, 0.3, 2.5], true), ([12.0, 0.3, 2.5], false)] {
+            let (mut h, mut c) = (vec![0.0; sp.hessian_structure().len()], vec![9.0; 2]);
+            let mut local_ran = false;
+            let beside = sp
+                .evaluate_beside(&w, 0.5, &y, &mut h, &mut c, &worker, &mut || {
+                    local_ran = true
+                })
+                .expect("a concurrent problem is evaluated beside");
+            assert!(local_ran);
+            let mut h_plain = vec![0.0; h.len()];
+            sp.hessian_values(&w, 0.5, &y, &mut h_plain).unwrap();
+            assert!(beside.hessian.is_ok());
+            assert_eq!(h, h_plain);
+            if constraints_ok {
+                let mut c_plain = vec![0.0; 2];
+                sp.constraints(&w, &mut c_plain).unwrap();
+                assert!(beside.constraints.is_ok());
+                assert_eq!(c, c_plain);
+            } else {
+                assert!(beside.constraints.is_err());
+                assert_eq!(c, [9.0, 9.0], "untouched");
+            }
+        }
     }
 }

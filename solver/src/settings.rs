@@ -241,8 +241,9 @@ pub struct Settings {
     /// Let the multifrontal factorization run the two independent parts of its assembly
     /// tree on this thread and a second one that spins between jobs, when the machine has
     /// a spare core and the solve does not run inside a job of a rayon pool with several
-    /// threads (a sweep or multi-start already keeps the cores busy). Between factorizations
-    /// the same thread evaluates the Hessian ahead for problems that allow it
+    /// threads (a sweep or multi-start already keeps the cores busy). The equilibration in
+    /// front of the factorization is split the same way, and between factorizations the same
+    /// thread evaluates the trial point's Hessian and constraints for problems that allow it
     /// ([`crate::Problem::concurrent`]). Every result is bit-identical either way. Default true.
     pub parallel_factorization: bool,
     /// Minimum number of iterative refinement steps per solve (IPOPT `min_refinement_steps`, 1).

@@ -90,7 +90,7 @@ impl SpinningWorker {
 
     /// The worker, counted in [`LIVE_WORKERS`] if `counted` (the caller has claimed it; tests
     /// start uncounted ones so as not to depend on what other tests hold).
-    pub(super) fn start(spin: Duration, counted: bool) -> Option<SpinningWorker> {
+    pub(crate) fn start(spin: Duration, counted: bool) -> Option<SpinningWorker> {
         let shared = Arc::new(Shared {
             state: AtomicU8::new(IDLE),
             job: UnsafeCell::new(None),
