@@ -163,8 +163,10 @@ impl PartedSweeps {
         })
     }
 
-    /// `d` becomes [`ruiz_scaling`]`(pattern, values, sweeps)`, each part swept on the
-    /// thread that factorizes it (`worker` the second part's).
+    /// `d` becomes [`ruiz_scaling`]`(pattern, values, sweeps)` and `scaled` becomes `D A D`
+    /// as [`scale_values`] gives it, each part swept and scaled on the thread that
+    /// factorizes it (`worker` the second part's), so that its scaled entries are in that
+    /// thread's cache when its factorization reads them.
     fn compute(
         &mut self,
         pattern: &SymmetricPattern,
@@ -172,6 +174,7 @@ impl PartedSweeps {
         sweeps: usize,
         worker: &SpinningWorker,
         d: &mut Vec<f64>,
+        scaled: &mut [f64],
     ) {
         let PartedSweeps {
             parts: [first, second],
@@ -214,6 +217,17 @@ impl PartedSweeps {
                 break;
             }
         }
+        let out = DisjointWrites::new(scaled);
+        let (out, pattern_ref) = (&out, pattern);
+        worker.join(
+            || second.scale(pattern_ref, values, out),
+            || {
+                first.scale(pattern_ref, values, out);
+                for &(k, i, j) in separator_entries.iter() {
+                    out.set(k, first.d[i] * values[k] * first.d[j]);
+                }
+            },
+        );
         d.clear();
         d.extend_from_slice(&first.d);
         for &i in &second.rows {
@@ -222,7 +236,51 @@ impl PartedSweeps {
     }
 }
 
+/// Writes into one slice from two threads at once, each to positions no other writes:
+/// [`PartedSweeps::new`] gives every entry of the pattern to exactly one part (a part's
+/// columns whole, a separator column's entries by their row's part) or to the separator.
+struct DisjointWrites<'a> {
+    start: *mut f64,
+    len: usize,
+    _slice: std::marker::PhantomData<&'a mut [f64]>,
+}
+
+// SAFETY: the slice is borrowed mutably for the wrapper's lifetime, and its users write
+// disjoint positions (see the type's documentation); nobody reads it meanwhile.
+unsafe impl Sync for DisjointWrites<'_> {}
+
+impl<'a> DisjointWrites<'a> {
+    fn new(slice: &'a mut [f64]) -> DisjointWrites<'a> {
+        DisjointWrites {
+            start: slice.as_mut_ptr(),
+            len: slice.len(),
+            _slice: std::marker::PhantomData,
+        }
+    }
+
+    /// Writes `value` at position `k` (in bounds; written by no other thread).
+    fn set(&self, k: usize, value: f64) {
+        assert!(k < self.len);
+        // SAFETY: in bounds (checked), and no other thread accesses position `k`.
+        unsafe { *self.start.add(k) = value }
+    }
+}
+
 impl PartSweep {
+    /// `d_i a_ij d_j` of the part's entries into `out` (in the order of [`scale_values`]).
+    fn scale(&self, pattern: &SymmetricPattern, values: &[f64], out: &DisjointWrites) {
+        let d = &self.d;
+        for &j in &self.columns {
+            let dj = d[j];
+            for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
+                out.set(k, d[pattern.row_idx[k]] * values[k] * dj);
+            }
+        }
+        for &(k, i, j) in &self.entries {
+            out.set(k, d[i] * values[k] * d[j]);
+        }
+    }
+
     /// One sweep over the part's entries (every `d_i` taken as 1 unless `scaled`): the row
     /// maxima of its own rows (complete) and of the separator's rows (its share), then `D`
     /// of its own rows. Returns whether its own rows were balanced.
@@ -406,14 +464,21 @@ impl<S: LinearSolver> LinearSolver for Scaled<S> {
             return Err(LinearSolverError::Singular);
         }
         // With two parts factorized side by side, each part's sweeps run on its thread.
-        match (self.inner.helper(), &mut self.parted) {
-            (Some(worker), Some(parted)) => {
-                parted.compute(pattern, values, self.sweeps, worker, &mut self.scaling.d)
-            }
-            _ => self.scaling.compute(pattern, values, self.sweeps),
-        }
         self.scaled.resize(values.len(), 0.0);
-        scale_values(pattern, values, &self.scaling.d, &mut self.scaled);
+        match (self.inner.helper(), &mut self.parted) {
+            (Some(worker), Some(parted)) => parted.compute(
+                pattern,
+                values,
+                self.sweeps,
+                worker,
+                &mut self.scaling.d,
+                &mut self.scaled,
+            ),
+            _ => {
+                self.scaling.compute(pattern, values, self.sweeps);
+                scale_values(pattern, values, &self.scaling.d, &mut self.scaled);
+            }
+        }
         let result = self.inner.factorize(&self.scaled);
         if !self.parts_read {
             if let Some(parts) = self.inner.row_parts() {
@@ -457,8 +522,9 @@ impl<S: LinearSolver> LinearSolver for Scaled<S> {
 mod tests {
     use super::*;
 
-    /// Split along two parts that share no entry, the sweeps on two threads give the whole
-    /// matrix's scaling bit for bit: cold, with the early exit, and with the buffers reused.
+    /// Split along two parts that share no entry, the sweeps and the scaling on two threads
+    /// give the whole matrix's `D` and `D A D` bit for bit: cold, with the early exit, and
+    /// with the buffers reused.
     #[test]
     fn parted_sweeps_match_the_whole_matrix_bit_for_bit() {
         // Rows 0..40 are part 0, 40..80 part 1, 80..86 the separator: a chain in each part,
@@ -494,9 +560,18 @@ mod tests {
             .expect("a worker thread");
         let mut parted = PartedSweeps::new(&p, &parts).expect("a valid split");
         let mut d = Vec::new();
+        let (mut scaled, mut want) = (vec![0.0; p.nnz()], vec![0.0; p.nnz()]);
         for sweeps in [1, 3, 40, 3] {
-            parted.compute(&p, &values, sweeps, &worker, &mut d);
+            scaled.fill(f64::NAN);
+            parted.compute(&p, &values, sweeps, &worker, &mut d, &mut scaled);
             assert_eq!(d, ruiz_scaling(&p, &values, sweeps), "{sweeps} sweeps");
+            scale_values(&p, &values, &d, &mut want);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                bits(&scaled),
+                bits(&want),
+                "every entry scaled, bit for bit"
+            );
         }
         // Parts that share an entry, or another part number, are no split.
         let mut joined = parts.clone();
