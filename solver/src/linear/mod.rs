@@ -11,6 +11,7 @@ mod dump;
 mod faer_ldlt;
 mod multifrontal;
 mod pairing;
+pub(crate) mod parts;
 mod scaling;
 mod spinning_worker;
 mod subtree_schedule;

@@ -7,6 +7,7 @@
 //! largest entry of a column) meaningful on a matrix whose entries span many orders of
 //! magnitude, as KKT matrices of badly scaled NLPs do.
 
+use super::parts::{entry_owners, DisjointWrites};
 use super::{
     Inertia, LinearSolver, LinearSolverError, SpinningWorker, SymmetricPattern, SEPARATOR,
 };
@@ -121,9 +122,7 @@ impl PartedSweeps {
     /// the two parts).
     fn new(pattern: &SymmetricPattern, parts: &[u8]) -> Option<PartedSweeps> {
         let n = pattern.dim;
-        if parts.len() != n || parts.iter().any(|&p| p > 1 && p != SEPARATOR) {
-            return None;
-        }
+        let owners = entry_owners(pattern, parts)?;
         let mut split = [0u8, 1].map(|_| PartSweep {
             columns: Vec::new(),
             entries: Vec::new(),
@@ -139,17 +138,13 @@ impl PartedSweeps {
                     separator_rows.push(j);
                     for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
                         let i = pattern.row_idx[k];
-                        match parts[i] {
+                        match owners[k] {
                             SEPARATOR => separator_entries.push((k, i, j)),
                             p => split[usize::from(p)].entries.push((k, i, j)),
                         }
                     }
                 }
                 p => {
-                    let rows = &pattern.row_idx[pattern.col_ptr[j]..pattern.col_ptr[j + 1]];
-                    if rows.iter().any(|&i| parts[i] != p && parts[i] != SEPARATOR) {
-                        return None;
-                    }
                     split[usize::from(p)].columns.push(j);
                     split[usize::from(p)].rows.push(j);
                 }
@@ -233,36 +228,6 @@ impl PartedSweeps {
         for &i in &second.rows {
             d[i] = second.d[i];
         }
-    }
-}
-
-/// Writes into one slice from two threads at once, each to positions no other writes:
-/// [`PartedSweeps::new`] gives every entry of the pattern to exactly one part (a part's
-/// columns whole, a separator column's entries by their row's part) or to the separator.
-struct DisjointWrites<'a> {
-    start: *mut f64,
-    len: usize,
-    _slice: std::marker::PhantomData<&'a mut [f64]>,
-}
-
-// SAFETY: the slice is borrowed mutably for the wrapper's lifetime, and its users write
-// disjoint positions (see the type's documentation); nobody reads it meanwhile.
-unsafe impl Sync for DisjointWrites<'_> {}
-
-impl<'a> DisjointWrites<'a> {
-    fn new(slice: &'a mut [f64]) -> DisjointWrites<'a> {
-        DisjointWrites {
-            start: slice.as_mut_ptr(),
-            len: slice.len(),
-            _slice: std::marker::PhantomData,
-        }
-    }
-
-    /// Writes `value` at position `k` (in bounds; written by no other thread).
-    fn set(&self, k: usize, value: f64) {
-        assert!(k < self.len);
-        // SAFETY: in bounds (checked), and no other thread accesses position `k`.
-        unsafe { *self.start.add(k) = value }
     }
 }
 
