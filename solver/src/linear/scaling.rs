@@ -181,15 +181,16 @@ impl PartedSweeps {
             part.d.iter_mut().for_each(|v| *v = 1.0);
         }
         for sweep in 0..sweeps {
-            let scaled = sweep > 0;
+            // Before the first division every d_i is 1 (see `Equilibration::compute`).
+            let with_d = sweep > 0;
             let (second_balanced, first_balanced) = worker.join(
-                || second.sweep(pattern, values, separator_rows, scaled),
+                || second.sweep(pattern, values, separator_rows, with_d),
                 || {
-                    let balanced = first.sweep(pattern, values, separator_rows, scaled);
+                    let balanced = first.sweep(pattern, values, separator_rows, with_d);
                     for &i in separator_rows.iter() {
                         separator_max[i] = 0.0;
                     }
-                    if scaled {
+                    if with_d {
                         entry_maxima::<true>(separator_entries, values, &first.d, separator_max);
                     } else {
                         entry_maxima::<false>(separator_entries, values, &first.d, separator_max);
@@ -246,7 +247,7 @@ impl PartSweep {
         }
     }
 
-    /// One sweep over the part's entries (every `d_i` taken as 1 unless `scaled`): the row
+    /// One sweep over the part's entries (every `d_i` taken as 1 unless `with_d`): the row
     /// maxima of its own rows (complete) and of the separator's rows (its share), then `D`
     /// of its own rows. Returns whether its own rows were balanced.
     fn sweep(
@@ -254,7 +255,7 @@ impl PartSweep {
         pattern: &SymmetricPattern,
         values: &[f64],
         separator_rows: &[usize],
-        scaled: bool,
+        with_d: bool,
     ) -> bool {
         let PartSweep {
             columns,
@@ -267,7 +268,7 @@ impl PartSweep {
             row_max[i] = 0.0;
         }
         let columns = columns.iter().copied();
-        if scaled {
+        if with_d {
             row_maxima::<true>(pattern, values, d, columns, row_max);
             entry_maxima::<true>(entries, values, d, row_max);
         } else {
