@@ -1538,6 +1538,46 @@ mod tests {
         (pattern, values, inertia)
     }
 
+    /// Behind the equilibration, the two-thread factorization (its sweeps and scaling split
+    /// along the parts from the second factorization on) solves bit for bit as the
+    /// sequential one, with the right inertia.
+    #[test]
+    fn scaled_two_thread_factorization_matches_the_sequential_one_bit_for_bit() {
+        let (pattern, values, inertia) = chain_kkt(400);
+        let sequential = MultifrontalParams {
+            parallel_subtrees: false,
+            ..Default::default()
+        };
+        let mut two = Multifrontal::new(crate::KktOrdering::Amd);
+        two.worker = SpinningWorker::start(WORKER_SPIN, false);
+        two.worker_tried = true;
+        assert!(two.worker.is_some());
+        let one = Multifrontal::with_params(crate::KktOrdering::Amd, sequential);
+        let mut one = super::super::Scaled::new(one, super::super::RUIZ_SWEEPS);
+        let mut two = super::super::Scaled::new(two, super::super::RUIZ_SWEEPS);
+        let b: Vec<f64> = (0..pattern.dim).map(|i| (i % 5) as f64 - 2.0).collect();
+        one.analyze(&pattern).unwrap();
+        two.analyze(&pattern).unwrap();
+        // Different values at each factorization, as in an interior-point run.
+        for round in 0..3 {
+            let v: Vec<f64> = values
+                .iter()
+                .map(|x| x * (1.0 + 0.1 * round as f64))
+                .collect();
+            let mut solutions = Vec::new();
+            for s in [&mut one, &mut two] {
+                assert_eq!(s.factorize(&v).unwrap(), inertia);
+                let mut x = b.clone();
+                s.solve(&mut x).unwrap();
+                solutions.push(x);
+            }
+            assert!(two.row_parts().is_some());
+            assert_eq!(one.scaling(), two.scaling(), "round {round}");
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&solutions[0]), bits(&solutions[1]), "round {round}");
+        }
+    }
+
     /// The parts reported for a cut tree are its two tasks' rows, which share no entry of
     /// the matrix, and the top's; before the analysis there are none.
     #[test]
