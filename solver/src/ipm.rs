@@ -1338,26 +1338,21 @@ pub(crate) fn solve(
             return sol;
         }
     }
-    let mut zl: Vec<f64> = lo
-        .iter()
-        .map(|l| {
-            if l.is_finite() {
-                settings.bound_mult_init_val
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    let mut zu: Vec<f64> = hi
-        .iter()
-        .map(|h| {
-            if h.is_finite() {
-                settings.bound_mult_init_val
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    // Bound multipliers start at `bound_mult_init_val` where the bound exists.
+    let initial_multipliers = |bounds: &[f64]| -> Vec<f64> {
+        bounds
+            .iter()
+            .map(|b| {
+                if b.is_finite() {
+                    settings.bound_mult_init_val
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    };
+    let mut zl = initial_multipliers(&lo);
+    let mut zu = initial_multipliers(&hi);
     let mut y = vec![0.0; mi];
     let mut init_multipliers = true;
     if let (Some(ws), true) = (warm_start, settings.warm_start_init_point) {
