@@ -1538,21 +1538,28 @@ mod tests {
         (pattern, values, inertia)
     }
 
+    /// A sequential solver, and one with a worker thread of its own (whatever other tests
+    /// hold).
+    fn sequential_and_two_threads() -> (Multifrontal, Multifrontal) {
+        let sequential = MultifrontalParams {
+            parallel_subtrees: false,
+            ..Default::default()
+        };
+        let one = Multifrontal::with_params(crate::KktOrdering::Amd, sequential);
+        let mut two = Multifrontal::new(crate::KktOrdering::Amd);
+        two.worker = SpinningWorker::start(WORKER_SPIN, false);
+        two.worker_tried = true;
+        assert!(two.worker.is_some(), "a worker thread");
+        (one, two)
+    }
+
     /// Behind the equilibration, the two-thread factorization (its sweeps and scaling split
     /// along the parts from the second factorization on) solves bit for bit as the
     /// sequential one, with the right inertia.
     #[test]
     fn scaled_two_thread_factorization_matches_the_sequential_one_bit_for_bit() {
         let (pattern, values, inertia) = chain_kkt(400);
-        let sequential = MultifrontalParams {
-            parallel_subtrees: false,
-            ..Default::default()
-        };
-        let mut two = Multifrontal::new(crate::KktOrdering::Amd);
-        two.worker = SpinningWorker::start(WORKER_SPIN, false);
-        two.worker_tried = true;
-        assert!(two.worker.is_some());
-        let one = Multifrontal::with_params(crate::KktOrdering::Amd, sequential);
+        let (one, two) = sequential_and_two_threads();
         let mut one = super::super::Scaled::new(one, super::super::RUIZ_SWEEPS);
         let mut two = super::super::Scaled::new(two, super::super::RUIZ_SWEEPS);
         let b: Vec<f64> = (0..pattern.dim).map(|i| (i % 5) as f64 - 2.0).collect();
@@ -1610,15 +1617,7 @@ mod tests {
     #[test]
     fn subtree_tasks_on_two_threads_match_the_sequential_run_bit_for_bit() {
         let (pattern, values, inertia) = chain_kkt(400);
-        let sequential = MultifrontalParams {
-            parallel_subtrees: false,
-            ..Default::default()
-        };
-        let mut one = Multifrontal::with_params(crate::KktOrdering::Amd, sequential);
-        let mut two = Multifrontal::new(crate::KktOrdering::Amd);
-        // A worker of its own, whatever other tests hold.
-        two.worker = SpinningWorker::start(WORKER_SPIN, false);
-        two.worker_tried = true;
+        let (mut one, mut two) = sequential_and_two_threads();
         let x_true: Vec<f64> = (0..pattern.dim).map(|i| (i % 7) as f64 - 3.0).collect();
         let mut b = vec![0.0; pattern.dim];
         pattern.multiply(&values, &x_true, &mut b);
