@@ -137,7 +137,16 @@ struct Evals {
 }
 
 fn evaluate(nlp: &dyn InternalNlp, w: &[f64]) -> Result<Evals, String> {
-    let mut ev = evaluate_except_constraints(nlp, w)?;
+    with_constraints(nlp, w, evaluate_except_constraints(nlp, w))
+}
+
+/// `ev` with the constraints at `w` evaluated into it.
+fn with_constraints(
+    nlp: &dyn InternalNlp,
+    w: &[f64],
+    ev: Result<Evals, String>,
+) -> Result<Evals, String> {
+    let mut ev = ev?;
     nlp.constraints(w, &mut ev.c).map_err(|e| e.to_string())?;
     Ok(ev)
 }
@@ -863,11 +872,7 @@ fn run(
                                 Ok(Evals { c, ..ev })
                             })
                         }
-                        None => rest.and_then(|mut ev| {
-                            nlp.constraints(&trial_w, &mut ev.c)
-                                .map_err(|e| e.to_string())?;
-                            Ok(ev)
-                        }),
+                        None => with_constraints(nlp, &trial_w, rest),
                     }
                 }
                 _ => evaluate(nlp, &trial_w),

@@ -67,10 +67,10 @@ pub trait Problem {
         ))
     }
     /// This problem, if its evaluation methods may run on two threads at the same time
-    /// (`Some(self)` for a problem that is `Sync`). The solver then evaluates the Hessian at
-    /// the line search's first trial point on its second thread while it evaluates the
-    /// trial point here, and uses it in the next iteration if that point is accepted; the
-    /// results are the same either way. `None` (the default) keeps every call on the solving
+    /// (`Some(self)` for a problem that is `Sync`). The solver then evaluates the Hessian and
+    /// the constraints at the line search's first trial point on its second thread while it
+    /// evaluates the objective, gradient and Jacobian there, and uses the Hessian in the next
+    /// iteration if that point is accepted; the results are the same either way. `None` (the default) keeps every call on the solving
     /// thread.
     fn concurrent(&self) -> Option<&(dyn Problem + Sync)> {
         None

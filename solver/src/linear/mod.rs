@@ -155,8 +155,8 @@ pub trait LinearSolver {
         false
     }
     /// The solver's second thread, if it has one: other work of the same solve may run on it
-    /// between this solver's calls (the interior-point method evaluates a speculative
-    /// Hessian there).
+    /// between this solver's calls (the interior-point method evaluates a trial point's
+    /// Hessian and constraints there).
     fn helper(&self) -> Option<&SpinningWorker> {
         None
     }
