@@ -15,6 +15,7 @@ pub(crate) mod parts;
 mod scaling;
 mod spinning_worker;
 mod subtree_schedule;
+mod vector_width;
 
 pub use dump::KktDump;
 pub use faer_ldlt::{FaerLdlt, Variant};

@@ -40,6 +40,7 @@ use faer::{Accum, MatMut, MatRef, Par, Side};
 use super::pairing::paired_amd_order;
 use super::spinning_worker::SpinningWorker;
 use super::subtree_schedule::{Schedule, TopStep};
+use super::vector_width::with_avx2;
 use super::{block_inertia, Inertia, LinearSolver, LinearSolverError, SymmetricPattern};
 
 /// Pivots (1×1 values, 2×2 determinants) at or below this magnitude count as zero.
@@ -776,26 +777,28 @@ fn threshold_test(front: &[f64], nf: usize, nfs: usize, k: usize, j: usize, u: f
     }
 }
 
-/// The largest magnitude in `v` (0 if empty), exact, with four independent running maxima:
-/// a single one is a chain of dependent comparisons, and these scans over the fronts'
-/// columns are a fifth of the factorization. The entries are finite (checked on input).
-fn max_abs(v: &[f64]) -> f64 {
-    let mut m = [0.0f64; 4];
-    let chunks = v.chunks_exact(4);
-    let tail = chunks.remainder();
-    for c in chunks {
-        for (m, x) in m.iter_mut().zip(c) {
-            let a = x.abs();
-            if a > *m {
-                *m = a;
+with_avx2! {
+    /// The largest magnitude in `v` (0 if empty), exact, with four independent running maxima:
+    /// a single one is a chain of dependent comparisons, and these scans over the fronts'
+    /// columns are a fifth of the factorization. The entries are finite (checked on input).
+    fn max_abs(v: &[f64]) -> f64 {
+        let mut m = [0.0f64; 4];
+        let chunks = v.chunks_exact(4);
+        let tail = chunks.remainder();
+        for c in chunks {
+            for (m, x) in m.iter_mut().zip(c) {
+                let a = x.abs();
+                if a > *m {
+                    *m = a;
+                }
             }
         }
+        let mut best = m[0].max(m[1]).max(m[2].max(m[3]));
+        for x in tail {
+            best = best.max(x.abs());
+        }
+        best
     }
-    let mut best = m[0].max(m[1]).max(m[2].max(m[3]));
-    for x in tail {
-        best = best.max(x.abs());
-    }
-    best
 }
 
 /// MA57's 2×2 test for the pivot `(j, r)` at step `k`; `gj` is the largest magnitude in
@@ -875,56 +878,60 @@ fn swap_symmetric(
     rows.swap(a, b);
 }
 
-/// Eliminates the 1×1 pivot `d` at `k`: column `k` becomes `L`, the remaining panel
-/// columns are updated (the contribution block is updated later, in one product).
-fn eliminate_one(front: &mut [f64], nf: usize, nfs: usize, k: usize, d: f64) {
-    let (left, right) = front.split_at_mut((k + 1) * nf);
-    let lk = &mut left[k * nf..(k + 1) * nf];
-    let inv = 1.0 / d;
-    for v in &mut lk[k + 1..] {
-        *v *= inv;
-    }
-    for c in k + 1..nfs {
-        let col = &mut right[(c - k - 1) * nf..(c - k) * nf];
-        let f = lk[c] * d;
-        if f == 0.0 {
-            continue;
+with_avx2! {
+    /// Eliminates the 1×1 pivot `d` at `k`: column `k` becomes `L`, the remaining panel
+    /// columns are updated (the contribution block is updated later, in one product).
+    fn eliminate_one(front: &mut [f64], nf: usize, nfs: usize, k: usize, d: f64) {
+        let (left, right) = front.split_at_mut((k + 1) * nf);
+        let lk = &mut left[k * nf..(k + 1) * nf];
+        let inv = 1.0 / d;
+        for v in &mut lk[k + 1..] {
+            *v *= inv;
         }
-        for (x, l) in col[k + 1..].iter_mut().zip(&lk[k + 1..]) {
-            *x -= l * f;
+        for c in k + 1..nfs {
+            let col = &mut right[(c - k - 1) * nf..(c - k) * nf];
+            let f = lk[c] * d;
+            if f == 0.0 {
+                continue;
+            }
+            for (x, l) in col[k + 1..].iter_mut().zip(&lk[k + 1..]) {
+                *x -= l * f;
+            }
         }
     }
 }
 
-/// Eliminates the 2×2 pivot `[[a, b], [b, c]]` (determinant `det`) at `k, k + 1`.
-#[allow(clippy::too_many_arguments)]
-fn eliminate_two(
-    front: &mut [f64],
-    nf: usize,
-    nfs: usize,
-    k: usize,
-    a: f64,
-    b: f64,
-    c: f64,
-    det: f64,
-) {
-    let (left, right) = front.split_at_mut((k + 2) * nf);
-    let (l0, l1) = left[k * nf..(k + 2) * nf].split_at_mut(nf);
-    for i in k + 2..nf {
-        let (x, y) = (l0[i], l1[i]);
-        l0[i] = (c * x - b * y) / det;
-        l1[i] = (a * y - b * x) / det;
-    }
-    l0[k + 1] = 0.0;
-    for cc in k + 2..nfs {
-        let col = &mut right[(cc - k - 2) * nf..(cc - k - 1) * nf];
-        let (p, q) = (l0[cc], l1[cc]);
-        let (f0, f1) = (a * p + b * q, b * p + c * q);
-        if f0 == 0.0 && f1 == 0.0 {
-            continue;
-        }
+with_avx2! {
+    /// Eliminates the 2×2 pivot `[[a, b], [b, c]]` (determinant `det`) at `k, k + 1`.
+    #[allow(clippy::too_many_arguments)]
+    fn eliminate_two(
+        front: &mut [f64],
+        nf: usize,
+        nfs: usize,
+        k: usize,
+        a: f64,
+        b: f64,
+        c: f64,
+        det: f64,
+    ) {
+        let (left, right) = front.split_at_mut((k + 2) * nf);
+        let (l0, l1) = left[k * nf..(k + 2) * nf].split_at_mut(nf);
         for i in k + 2..nf {
-            col[i] -= l0[i] * f0 + l1[i] * f1;
+            let (x, y) = (l0[i], l1[i]);
+            l0[i] = (c * x - b * y) / det;
+            l1[i] = (a * y - b * x) / det;
+        }
+        l0[k + 1] = 0.0;
+        for cc in k + 2..nfs {
+            let col = &mut right[(cc - k - 2) * nf..(cc - k - 1) * nf];
+            let (p, q) = (l0[cc], l1[cc]);
+            let (f0, f1) = (a * p + b * q, b * p + c * q);
+            if f0 == 0.0 && f1 == 0.0 {
+                continue;
+            }
+            for i in k + 2..nf {
+                col[i] -= l0[i] * f0 + l1[i] * f1;
+            }
         }
     }
 }
@@ -1152,17 +1159,20 @@ fn add_original_entries(
     }
 }
 
-/// Adds a child's contribution block (its lower triangle packed by columns in `values`,
-/// its rows at the increasing positions `local` of the parent) to the parent's `front`.
-fn extend_add(front: &mut [f64], nf: usize, local: &[usize], mut values: &[f64]) {
-    let m = local.len();
-    for q in 0..m {
-        let (column, rest) = values.split_at(m - q);
-        let target = &mut front[local[q] * nf..];
-        for (&lp, v) in local[q..].iter().zip(column) {
-            target[lp] += v;
+with_avx2! {
+    /// Adds a child's contribution block (its lower triangle packed by columns in `values`,
+    /// its rows at the increasing positions `local` of the parent) to the parent's `front`.
+    fn extend_add(front: &mut [f64], nf: usize, local: &[usize], values: &[f64]) {
+        let m = local.len();
+        let mut values = values;
+        for q in 0..m {
+            let (column, rest) = values.split_at(m - q);
+            let target = &mut front[local[q] * nf..];
+            for (&lp, v) in local[q..].iter().zip(column) {
+                target[lp] += v;
+            }
+            values = rest;
         }
-        values = rest;
     }
 }
 
@@ -1224,32 +1234,34 @@ fn update_contribution(
     subtract_products(c_part, l_part, work, nf, nfs, ne);
 }
 
-/// `C -= W L₂ᵀ` column by column, one pivot per pass, for the contribution
-/// block `C` in `c_part` (rows and columns from `nfs` on) and `L₂` in `l_part`, `W` being
-/// `nc × ne` in `work`. A function of its own so that the compiler knows `C` and `L₂` do not
-/// overlap: the short inner loops then run without run-time overlap checks. (Two pivots per
-/// pass took 13 % fewer instructions here, but its rounding sent the paper's fixed spring from
-/// 107 to 149 iterations; the one-pivot arithmetic is the one every earlier measurement used.)
-#[inline(never)]
-fn subtract_products(
-    c_part: &mut [f64],
-    l_part: &[f64],
-    work: &[f64],
-    nf: usize,
-    nfs: usize,
-    ne: usize,
-) {
-    let nc = nf - nfs;
-    for q in 0..nc {
-        let col = &mut c_part[q * nf + nfs + q..(q + 1) * nf];
-        for k in 0..ne {
-            let f = work[q + k * nc];
-            if f == 0.0 {
-                continue;
-            }
-            let l = &l_part[k * nf + nfs + q..(k + 1) * nf];
-            for (c, l) in col.iter_mut().zip(l) {
-                *c -= l * f;
+with_avx2! {
+    /// `C -= W L₂ᵀ` column by column, one pivot per pass, for the contribution
+    /// block `C` in `c_part` (rows and columns from `nfs` on) and `L₂` in `l_part`, `W` being
+    /// `nc × ne` in `work`. A function of its own so that the compiler knows `C` and `L₂` do not
+    /// overlap: the short inner loops then run without run-time overlap checks. (Two pivots per
+    /// pass took 13 % fewer instructions here, but its rounding sent the paper's fixed spring from
+    /// 107 to 149 iterations; the one-pivot arithmetic is the one every earlier measurement used.)
+    #[inline(never)]
+    fn subtract_products(
+        c_part: &mut [f64],
+        l_part: &[f64],
+        work: &[f64],
+        nf: usize,
+        nfs: usize,
+        ne: usize,
+    ) {
+        let nc = nf - nfs;
+        for q in 0..nc {
+            let col = &mut c_part[q * nf + nfs + q..(q + 1) * nf];
+            for k in 0..ne {
+                let f = work[q + k * nc];
+                if f == 0.0 {
+                    continue;
+                }
+                let l = &l_part[k * nf + nfs + q..(k + 1) * nf];
+                for (c, l) in col.iter_mut().zip(l) {
+                    *c -= l * f;
+                }
             }
         }
     }

@@ -1,0 +1,67 @@
+//! The dense kernels of the factorization compiled twice: for the baseline x86-64 (SSE2, two
+//! `f64` per instruction) and for AVX2 (four), the AVX2 copy chosen at run time when the CPU
+//! has it. A binary built here then runs on any x86-64 machine, which `-C target-cpu=native`
+//! would not promise (a cluster's login node and its compute nodes can differ).
+//!
+//! Both copies compute the same bits: the kernels are element-wise products and differences
+//! whose order the compiler keeps (Rust never contracts `a - b * c` into a fused multiply-add
+//! and never reassociates floating-point sums), so only the vector width differs. Enabling
+//! AVX2 alone, not FMA, keeps it that way.
+
+/// Defines `fn name(args) -> ret { body }` whose body runs compiled for AVX2 when the CPU
+/// supports it (std caches the CPU check: one atomic load per call) and for the baseline
+/// otherwise. The body sees the arguments by their names; the function may not be generic.
+macro_rules! with_avx2 {
+    (
+        $(#[$attr:meta])*
+        $vis:vis fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block
+    ) => {
+        $(#[$attr])*
+        $vis fn $name($($arg: $ty),*) $(-> $ret)? {
+            #[inline(always)]
+            fn body($($arg: $ty),*) $(-> $ret)? $body
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2")]
+                fn avx2($($arg: $ty),*) $(-> $ret)? {
+                    body($($arg),*)
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU supports AVX2, checked just above.
+                    return unsafe { avx2($($arg),*) };
+                }
+            }
+            body($($arg),*)
+        }
+    };
+}
+
+pub(crate) use with_avx2;
+
+#[cfg(test)]
+mod tests {
+    with_avx2! {
+        /// `y -= a x` element-wise.
+        fn subtract_scaled(y: &mut [f64], x: &[f64], a: f64) {
+            for (y, x) in y.iter_mut().zip(x) {
+                *y -= x * a;
+            }
+        }
+    }
+
+    #[test]
+    fn the_dispatched_kernel_computes_the_baseline_bits() {
+        let x: Vec<f64> = (0..37).map(|i| (i as f64 * 0.731).sin() * 1e3).collect();
+        let mut y: Vec<f64> = (0..37).map(|i| (i as f64 * 1.37).cos() / 3.0).collect();
+        let mut expect = y.clone();
+        let a = std::f64::consts::PI / 7.0;
+        subtract_scaled(&mut y, &x, a);
+        for (e, x) in expect.iter_mut().zip(&x) {
+            *e -= std::hint::black_box(x * a);
+        }
+        assert_eq!(
+            y.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            expect.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        );
+    }
+}
