@@ -301,6 +301,7 @@ pub fn solve_with_ipopt(problem: &dyn Problem, settings: &Settings) -> Solution 
             factorization_time: Duration::ZERO,
             // IPOPT does not report its factorizations through this interface.
             factorizations: 0,
+            hessians_ahead: 0,
             primal_infeasibility: primal,
             dual_infeasibility: f64::NAN,
         },
