@@ -255,7 +255,9 @@ fn least_squares_multipliers(
         rhs[i] = -(ev.grad[i] - zl[i] + zu[i]);
     }
     let mut sol = vec![0.0; n + m];
-    for delta_c in [0.0, 1e-8] {
+    // δ_c = 0 first, unless the matrix is singular without it whatever the values.
+    let first = usize::from(kkt.singular_without_delta_c());
+    for delta_c in [0.0, 1e-8].into_iter().skip(first) {
         if kkt.factorize(&[], &ev.jac, &ones, 0.0, delta_c).is_ok()
             && kkt.solve(&rhs, &mut sol).is_ok()
         {
@@ -433,7 +435,7 @@ fn run(
     let theta_max = s.theta_max_fact * theta0.max(1.0);
     let theta_min = s.theta_min_fact * theta0.max(1.0);
     let mut filter = Filter::default();
-    let mut ic = InertiaCorrection::default();
+    let mut ic = InertiaCorrection::new(&kkt);
     let mut acceptable_count = 0usize;
     let mut last_obj = f64::NAN;
     let mut hess = vec![0.0; hess_structure.len()];

@@ -40,6 +40,9 @@ pub(crate) struct Kkt {
     factorizations: usize,
     /// Inertia of the last successful factorization.
     inertia: Option<Inertia>,
+    /// Constraint rows without a Jacobian entry (a row whose variables are all fixed): with
+    /// one, the matrix is singular for δ_c = 0 whatever the values.
+    empty_constraint_rows: usize,
     /// Times the factorization was redone more accurately because refinement could not make a
     /// solve accurate ([`LinearSolver::increase_quality`]).
     pub quality_increases: usize,
@@ -85,6 +88,11 @@ impl Kkt {
         let t = Instant::now();
         solver.analyze(&pattern)?;
         let values = vec![0.0; pattern.nnz()];
+        let mut row_used = vec![false; m];
+        for &(r, _) in jac_structure {
+            row_used[r] = true;
+        }
+        let empty_constraint_rows = row_used.iter().filter(|&&used| !used).count();
         Ok(Kkt {
             n,
             m,
@@ -105,8 +113,15 @@ impl Kkt {
             dump: dump_request(),
             factorizations: 0,
             inertia: None,
+            empty_constraint_rows,
             quality_increases: 0,
         })
+    }
+
+    /// Whether the matrix is singular without δ_c whatever the values: some constraint row
+    /// has no Jacobian entry (its variables are all fixed, so it is `0 = 0`).
+    pub fn singular_without_delta_c(&self) -> bool {
+        self.empty_constraint_rows > 0
     }
 
     /// The linear solver's second thread, if it has one ([`LinearSolver::helper`]).
@@ -292,6 +307,18 @@ pub(crate) enum CorrectionFailure {
 }
 
 impl InertiaCorrection {
+    /// The correction's state before the first iteration on `kkt`. When the matrix cannot be
+    /// factorized without δ_c ([`Kkt::singular_without_delta_c`]), δ_c is used from the
+    /// start: IPOPT finds that out with a failed factorization in each of its first three
+    /// iterations and then sets `jac_degenerate`; the factorizations that succeed are the
+    /// same.
+    pub fn new(kkt: &Kkt) -> InertiaCorrection {
+        InertiaCorrection {
+            jac_degenerate: kkt.singular_without_delta_c(),
+            ..InertiaCorrection::default()
+        }
+    }
+
     /// IPOPT's next trial δ_w after `current` (0: the first perturbed trial): from the
     /// last iteration's δ_w down by `perturb_dec_fact`, then up by `perturb_inc_fact`, or by
     /// `perturb_inc_fact_first` while there is no last δ_w or the trial has grown past
@@ -560,6 +587,36 @@ mod tests {
         assert!(((1.0 + dw) * sol[0] + sol[2] - 1.0).abs() < 1e-10);
         assert!(((-1.0 + dw) * sol[1] - 2.0).abs() < 1e-10);
         assert!((sol[0] - dc * sol[2] - 3.0).abs() < 1e-10);
+    }
+
+    /// A constraint row without Jacobian entries (J = [[1, 0], [0, 0]]) makes the matrix
+    /// singular without δ_c: the correction built for it factorizes with δ_c from the first
+    /// trial on and gets the same matrix the default correction reaches after its failure.
+    #[test]
+    fn an_empty_constraint_row_starts_with_delta_c() {
+        let s = Settings::default();
+        let (hess, jac, diag) = ([1.0, 1.0], [1.0], [0.0, 0.0]);
+        let mut kkt = Kkt::new(2, 2, &[(0, 0), (1, 1)], &[(0, 0)], &s).unwrap();
+        assert!(kkt.singular_without_delta_c());
+        let mut ic = InertiaCorrection::new(&kkt);
+        ic.factorize(&mut kkt, &hess, &jac, &diag, 0.1, 0.0, &s)
+            .unwrap();
+        assert_eq!(kkt.factorizations(), 1);
+        assert!(ic.delta_c > 0.0 && ic.delta_w == 0.0);
+        let mut plain = Kkt::new(2, 2, &[(0, 0), (1, 1)], &[(0, 0)], &s).unwrap();
+        let mut ic_plain = InertiaCorrection::default();
+        ic_plain
+            .factorize(&mut plain, &hess, &jac, &diag, 0.1, 0.0, &s)
+            .unwrap();
+        assert_eq!(plain.factorizations(), 2);
+        assert_eq!(
+            (ic_plain.delta_w, ic_plain.delta_c),
+            (ic.delta_w, ic.delta_c)
+        );
+        // A full Jacobian keeps the unperturbed first trial.
+        let full = Kkt::new(2, 2, &[(0, 0), (1, 1)], &[(0, 0), (1, 1)], &s).unwrap();
+        assert!(!full.singular_without_delta_c());
+        assert!(!InertiaCorrection::new(&full).jac_degenerate);
     }
 
     /// A solve that refinement cannot make accurate enough refactorizes with a larger pivot
