@@ -68,14 +68,18 @@ impl Axis {
         Ok(Axis { start, stop, count })
     }
 
-    /// The `i`-th value. The last one is exactly `stop`.
+    /// The `i`-th value. The first and last are exactly `start` and `stop`; the others are
+    /// the even spacing rounded to 12 significant digits, so that `0.6:1:21` has the values
+    /// 0.62, 0.64, … that a reader expects in the CSV files and tables (the plain formula
+    /// gives 0.6799999999999999 for 0.68).
     pub fn value(&self, i: usize) -> f64 {
         if self.count == 1 || i == 0 {
             self.start
         } else if i + 1 == self.count {
             self.stop
         } else {
-            self.start + (self.stop - self.start) * i as f64 / (self.count - 1) as f64
+            let x = self.start + (self.stop - self.start) * i as f64 / (self.count - 1) as f64;
+            format!("{x:.11e}").parse().unwrap_or(x)
         }
     }
 
@@ -214,6 +218,27 @@ mod tests {
         let b = Axis::parse("--lrest", "0.6:1.0:21").unwrap();
         assert!((b.value(10) - 0.8).abs() < 1e-12);
         assert_eq!(Axis::parse("--k", "7:7:1").unwrap().values(), vec![7.0]);
+    }
+
+    /// The interior values print as the decimals of the spacing and stay within the 12th
+    /// significant digit of the exact spacing, increasing.
+    #[test]
+    fn interior_values_are_the_decimals_a_reader_expects() {
+        let a = Axis::parse("--lrest", "0.6:1.0:21").unwrap();
+        let printed: Vec<String> = a.values().iter().map(|v| v.to_string()).collect();
+        let expect: Vec<String> = (0..21)
+            .map(|i| format!("{}", (60 + 2 * i) as f64 / 100.0))
+            .collect();
+        assert_eq!(printed, expect);
+        for axis in ["0.6:1.0:21", "50:240:20", "1e-3:2.7:13", "-1:1:7"] {
+            let a = Axis::parse("--x", axis).unwrap();
+            let v = a.values();
+            for (i, x) in v.iter().enumerate() {
+                let exact = a.start + (a.stop - a.start) * i as f64 / (a.count - 1) as f64;
+                assert!((x - exact).abs() <= 5e-12 * exact.abs(), "{axis}: {x} vs {exact}");
+            }
+            assert!(v.windows(2).all(|w| w[0] < w[1]), "{axis}: {v:?}");
+        }
     }
 
     #[test]
