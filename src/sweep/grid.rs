@@ -235,7 +235,10 @@ mod tests {
             let v = a.values();
             for (i, x) in v.iter().enumerate() {
                 let exact = a.start + (a.stop - a.start) * i as f64 / (a.count - 1) as f64;
-                assert!((x - exact).abs() <= 5e-12 * exact.abs(), "{axis}: {x} vs {exact}");
+                assert!(
+                    (x - exact).abs() <= 5e-12 * exact.abs(),
+                    "{axis}: {x} vs {exact}"
+                );
             }
             assert!(v.windows(2).all(|w| w[0] < w[1]), "{axis}: {v:?}");
         }
