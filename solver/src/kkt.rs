@@ -45,7 +45,7 @@ pub(crate) struct Kkt {
     empty_constraint_rows: usize,
     /// Times the factorization was redone more accurately because refinement could not make a
     /// solve accurate ([`LinearSolver::increase_quality`]).
-    pub quality_increases: usize,
+    quality_increases: usize,
 }
 
 /// Parses `SPINEJUMP_DUMP_KKT` (see [`Kkt::dump`]).
