@@ -230,7 +230,7 @@ pub fn read_rows(dir: &Path, header: &Header, repair: bool) -> Result<Vec<Row>, 
     let mut rows: Vec<Row> = Vec::new();
     let mut seen = BTreeMap::new();
     for (n, r) in reader.deserialize::<Row>().enumerate() {
-        let row = r.map_err(|e| corrupt(&path, format!("row {}: {e}", n + 1)))?;
+        let mut row = r.map_err(|e| corrupt(&path, format!("row {}: {e}", n + 1)))?;
         if row.point >= header.grid.len() || !header.shard.contains(row.point) {
             return Err(corrupt(
                 &path,
@@ -242,7 +242,12 @@ pub fn read_rows(dir: &Path, header: &Header, repair: bool) -> Result<Vec<Row>, 
             ));
         }
         let p = header.grid.point(row.point);
-        if p.k_s != row.k_s || p.l_rest != row.l_rest {
+        // Rows written before the grid's interior values were rounded to 12 significant
+        // digits hold the unrounded ones: the same points, taken with the grid's values.
+        let same = |a: f64, b: f64| (a - b).abs() <= 1e-11 * a.abs().max(b.abs());
+        if same(p.k_s, row.k_s) && same(p.l_rest, row.l_rest) {
+            (row.k_s, row.l_rest) = (p.k_s, p.l_rest);
+        } else {
             return Err(corrupt(
                 &path,
                 format!(
@@ -427,6 +432,36 @@ mod tests {
         drop(w);
         let e = read_rows(&dir, &h, false).unwrap_err();
         assert!(e.to_string().contains("appears twice"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A row written before the grid's interior values were rounded (0.6 + 0.4 · 4 / 20 =
+    /// 0.6799999999999999 for the grid's 0.68) is the same point and is read with the
+    /// grid's value; a spring that is really elsewhere is refused.
+    #[test]
+    fn rows_with_the_unrounded_grid_values_still_resume() {
+        let dir = std::env::temp_dir().join(format!("sj-store-unrounded-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut h = header();
+        h.grid.l_rest = Axis::parse("l", "0.6:1.0:21").unwrap();
+        write_header(&dir, &h).unwrap();
+        let p = 4 * h.grid.k_s.count;
+        let mut old = row(&h, p);
+        assert_eq!(old.l_rest.to_string(), "0.68");
+        old.l_rest = 0.6 + (1.0 - 0.6) * 4.0 / 20.0;
+        assert_eq!(old.l_rest.to_string(), "0.6799999999999999");
+        let mut w = RowWriter::open(&dir).unwrap();
+        w.append(&old).unwrap();
+        drop(w);
+        let rows = read_rows(&dir, &h, false).unwrap();
+        assert_eq!(rows[0].l_rest, 0.68);
+        let mut off = row(&h, p + 1);
+        off.l_rest += 1e-6;
+        let mut w = RowWriter::open(&dir).unwrap();
+        w.append(&off).unwrap();
+        drop(w);
+        let e = read_rows(&dir, &h, false).unwrap_err();
+        assert!(e.to_string().contains("the grid has"), "{e}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 
