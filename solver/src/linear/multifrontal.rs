@@ -1510,14 +1510,7 @@ mod tests {
         let n = 3 * (steps + 1) + 1;
         let m = 2 * steps;
         let p = n - 1;
-        // A deterministic pseudo-random sequence in (−1, 1).
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        };
+        let mut next = pseudo_random();
         let mut triplets = Vec::new();
         for i in 0..n {
             triplets.push((i, i, 5.5 + 4.5 * next()));
@@ -1536,18 +1529,92 @@ mod tests {
                 triplets.push((r, p, next()));
             }
         }
-        let entries: Vec<(usize, usize)> = triplets.iter().map(|&(i, j, _)| (i, j)).collect();
-        let (pattern, pos) = SymmetricPattern::from_entries(n + m, &entries);
-        let mut values = vec![0.0; pattern.nnz()];
-        for (&at, &(_, _, v)) in pos.iter().zip(&triplets) {
-            values[at] += v;
-        }
+        let (pattern, values) = assembled(n + m, &triplets);
         let inertia = Inertia {
             positive: n,
             negative: m,
             zero: 0,
         };
         (pattern, values, inertia)
+    }
+
+    /// A deterministic pseudo-random sequence in (−1, 1).
+    fn pseudo_random() -> impl FnMut() -> f64 {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    /// The pattern and values of the symmetric matrix with entries `(row, col, value)`.
+    fn assembled(dim: usize, triplets: &[(usize, usize, f64)]) -> (SymmetricPattern, Vec<f64>) {
+        let entries: Vec<(usize, usize)> = triplets.iter().map(|&(i, j, _)| (i, j)).collect();
+        let (pattern, pos) = SymmetricPattern::from_entries(dim, &entries);
+        let mut values = vec![0.0; pattern.nnz()];
+        for (&at, &(_, _, v)) in pos.iter().zip(triplets) {
+            values[at] += v;
+        }
+        (pattern, values)
+    }
+
+    /// The dense kernels' AVX2 copies compute the baseline's bits: a factorization and solve
+    /// of a chain KKT matrix (many small fronts) and of a dense indefinite one (one front of
+    /// 60 rows, 1×1 and 2×2 pivots) give the same inertia, `D` and solution either way.
+    #[test]
+    fn avx2_kernels_give_the_baseline_bits() {
+        let mut next = pseudo_random();
+        let (n, m) = (44, 16);
+        let mut dense = Vec::new();
+        for j in 0..n + m {
+            for i in 0..=j {
+                let v = if j >= n && i >= n {
+                    if i == j {
+                        -1e-8
+                    } else {
+                        0.0
+                    }
+                } else if i == j {
+                    0.3 * next()
+                } else {
+                    next()
+                };
+                dense.push((i, j, v));
+            }
+        }
+        let (chain, chain_values, _) = chain_kkt(40);
+        let (dense, dense_values) = assembled(n + m, &dense);
+        for (pattern, values) in [(&chain, &chain_values), (&dense, &dense_values)] {
+            let run = || {
+                let params = MultifrontalParams {
+                    parallel_subtrees: false,
+                    ..Default::default()
+                };
+                let mut solver = Multifrontal::with_params(crate::KktOrdering::Amd, params);
+                solver.analyze(pattern).unwrap();
+                let inertia = solver.factorize(values).unwrap();
+                let mut x: Vec<f64> = (0..pattern.dim).map(|i| (i as f64 * 0.37).sin()).collect();
+                solver.solve(&mut x).unwrap();
+                let d: Vec<u64> = solver
+                    .numeric
+                    .nodes
+                    .iter()
+                    .flat_map(|f| &f.diag)
+                    .map(|v| v.to_bits())
+                    .collect();
+                (
+                    inertia,
+                    d,
+                    x.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                )
+            };
+            let dispatched = run();
+            let baseline = super::super::vector_width::with_baseline(run);
+            assert!(dispatched.1.len() > 10);
+            assert_eq!(dispatched, baseline);
+        }
     }
 
     /// A sequential solver, and one with a worker thread of its own (whatever other tests

@@ -28,7 +28,9 @@ macro_rules! with_avx2 {
                 unsafe fn avx2($($arg: $ty),*) $(-> $ret)? {
                     body($($arg),*)
                 }
-                if std::arch::is_x86_feature_detected!("avx2") {
+                if std::arch::is_x86_feature_detected!("avx2")
+                    && !$crate::linear::vector_width::baseline_forced()
+                {
                     // SAFETY: the CPU supports AVX2, checked just above.
                     return unsafe { avx2($($arg),*) };
                 }
@@ -40,30 +42,29 @@ macro_rules! with_avx2 {
 
 pub(crate) use with_avx2;
 
-#[cfg(test)]
-mod tests {
-    with_avx2! {
-        /// `y -= a x` element-wise.
-        fn subtract_scaled(y: &mut [f64], x: &[f64], a: f64) {
-            for (y, x) in y.iter_mut().zip(x) {
-                *y -= x * a;
-            }
-        }
-    }
+/// Whether the baseline copies are forced on this thread (tests only: the AVX2 copies are
+/// checked against them bit for bit in `multifrontal.rs`).
+#[cfg(not(test))]
+#[inline(always)]
+pub(crate) fn baseline_forced() -> bool {
+    false
+}
 
-    #[test]
-    fn the_dispatched_kernel_computes_the_baseline_bits() {
-        let x: Vec<f64> = (0..37).map(|i| (i as f64 * 0.731).sin() * 1e3).collect();
-        let mut y: Vec<f64> = (0..37).map(|i| (i as f64 * 1.37).cos() / 3.0).collect();
-        let mut expect = y.clone();
-        let a = std::f64::consts::PI / 7.0;
-        subtract_scaled(&mut y, &x, a);
-        for (e, x) in expect.iter_mut().zip(&x) {
-            *e -= std::hint::black_box(x * a);
-        }
-        assert_eq!(
-            y.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-            expect.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
-        );
-    }
+#[cfg(test)]
+thread_local! {
+    static BASELINE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+#[cfg(test)]
+pub(crate) fn baseline_forced() -> bool {
+    BASELINE.with(|b| b.get())
+}
+
+/// Runs `f` with the baseline copies of the kernels on this thread.
+#[cfg(test)]
+pub(crate) fn with_baseline<R>(f: impl FnOnce() -> R) -> R {
+    BASELINE.with(|b| b.set(true));
+    let r = f();
+    BASELINE.with(|b| b.set(false));
+    r
 }
