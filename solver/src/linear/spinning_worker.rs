@@ -10,10 +10,14 @@
 //! (yielding to the OS now and then, so an oversubscribed machine still makes progress) and
 //! only then parks, as OpenMP runtimes do with an active wait policy.
 //!
-//! [`SpinningWorker::join`] runs one closure here and one on the worker and returns only when
-//! both are done, so the closures may borrow from the caller's stack (the same contract as
-//! `rayon::join` and `std::thread::scope`); the type-erased pointer that carries the job
-//! across is the only `unsafe`.
+//! [`SpinningWorker::join`] offers one closure to the worker, runs the other here and returns
+//! only when both are done, so the closures may borrow from the caller's stack (the same
+//! contract as `rayon::join` and `std::thread::scope`); the type-erased pointer that carries
+//! the job across is the only `unsafe`. A job the worker has not taken by the time this
+//! thread is done with its own runs here too, so a worker whose virtual CPU the host has
+//! descheduled costs at most the one-thread time, not a wait for the host (the hybrid jump
+//! took this path in 0 to 36 of its 942 joins per solve on one machine here). Which thread
+//! runs a closure never changes what it computes.
 
 use std::any::Any;
 use std::cell::{Cell, UnsafeCell};
@@ -26,9 +30,12 @@ use std::thread::{self, JoinHandle};
 use std::time::{Duration, Instant};
 
 const IDLE: u8 = 0;
+/// A job is offered; whichever thread moves `READY` on first runs it.
 const READY: u8 = 1;
-const DONE: u8 = 2;
-const STOP: u8 = 3;
+/// The worker took the job.
+const RUNNING: u8 = 2;
+const DONE: u8 = 3;
+const STOP: u8 = 4;
 
 /// Spin iterations between looks at the clock (and yields to the OS).
 const SPINS_PER_CHECK: u32 = 64;
@@ -112,10 +119,11 @@ impl SpinningWorker {
         }
     }
 
-    /// Runs `remote` on the worker and `local` on this thread; returns both results once both
-    /// have finished. A panic of either is resumed here after both have finished. Called
-    /// again from inside `local`, it runs both of its closures on this thread (the worker
-    /// has one job at a time).
+    /// Runs `local` on this thread and `remote` on the worker, or on this thread after `local`
+    /// if the worker has not taken it by then; returns both results once both have finished.
+    /// A panic of either is resumed here after both have finished. Called again from inside
+    /// `local`, it runs both of its closures on this thread (the worker has one job at a
+    /// time).
     pub fn join<RA: Send, RB>(
         &self,
         remote: impl FnOnce() -> RA + Send,
@@ -141,24 +149,37 @@ impl SpinningWorker {
             t.thread().unpark();
         }
         let local_result = panic::catch_unwind(AssertUnwindSafe(local));
-        let mut spins = 0u32;
-        while self.shared.state.load(Ordering::Acquire) != DONE {
-            spin_loop();
-            spins += 1;
-            if spins.is_multiple_of(SPINS_PER_CHECK) {
-                thread::yield_now();
+        let untaken = self
+            .shared
+            .state
+            .compare_exchange(READY, IDLE, Ordering::AcqRel, Ordering::Acquire)
+            .is_ok();
+        let remote_panic = if untaken {
+            // SAFETY: the worker takes the job only after moving READY to RUNNING, which can
+            // no longer happen; the pointer is dropped before `call` is used here.
+            unsafe { *self.shared.job.get() = None };
+            panic::catch_unwind(AssertUnwindSafe(&mut call)).err()
+        } else {
+            let mut spins = 0u32;
+            while self.shared.state.load(Ordering::Acquire) != DONE {
+                spin_loop();
+                spins += 1;
+                if spins.is_multiple_of(SPINS_PER_CHECK) {
+                    thread::yield_now();
+                }
             }
-        }
-        self.shared.state.store(IDLE, Ordering::Release);
+            self.shared.state.store(IDLE, Ordering::Release);
+            // SAFETY: the worker published DONE after its last write to `panic`.
+            unsafe { (*self.shared.panic.get()).take() }
+        };
         self.busy.set(false);
-        // SAFETY: the worker published DONE after its last write to `panic`.
-        if let Some(p) = unsafe { (*self.shared.panic.get()).take() } {
+        if let Some(p) = remote_panic {
             panic::resume_unwind(p);
         }
         let local_result = local_result.unwrap_or_else(|p| panic::resume_unwind(p));
         match remote_result {
             Some(r) => (r, local_result),
-            None => unreachable!("the worker reported DONE without running the job"),
+            None => unreachable!("the remote job neither ran here nor reported DONE"),
         }
     }
 }
@@ -183,7 +204,15 @@ fn work(shared: &Shared, spin: Duration) {
     loop {
         match shared.state.load(Ordering::Acquire) {
             READY => {
-                // SAFETY: `join` wrote the job before publishing READY and waits for DONE.
+                if shared
+                    .state
+                    .compare_exchange(READY, RUNNING, Ordering::AcqRel, Ordering::Acquire)
+                    .is_err()
+                {
+                    continue; // `join` ran the job itself
+                }
+                // SAFETY: `join` wrote the job before publishing READY and, the job now being
+                // ours, waits for DONE.
                 if let Some(Job(job)) = unsafe { (*shared.job.get()).take() } {
                     // SAFETY: the pointee lives on the stack of the waiting `join`.
                     let result = panic::catch_unwind(AssertUnwindSafe(|| unsafe { (*job)() }));
@@ -244,5 +273,32 @@ mod tests {
             worker.join(|| 7, || 8),
         );
         assert_eq!((a, b, c, d), (4, 5, 6, (7, 8)));
+    }
+
+    /// A job the worker never takes (here: there is no thread behind it, as if the host never
+    /// ran it) is run by `join` itself once its own closure is done, panics included, and the
+    /// worker is ready for the next join.
+    #[test]
+    fn a_job_the_worker_does_not_take_runs_here() {
+        let worker = SpinningWorker {
+            shared: Arc::new(Shared {
+                state: AtomicU8::new(IDLE),
+                job: UnsafeCell::new(None),
+                panic: UnsafeCell::new(None),
+            }),
+            thread: None,
+            counted: false,
+            busy: Cell::new(false),
+            not_sync: PhantomData,
+        };
+        let here = thread::current().id();
+        let (remote_thread, local_thread) =
+            worker.join(|| thread::current().id(), || thread::current().id());
+        assert_eq!((remote_thread, local_thread), (here, here));
+        let caught = panic::catch_unwind(AssertUnwindSafe(|| {
+            worker.join(|| panic!("remote"), || 1);
+        }));
+        assert!(caught.is_err());
+        assert_eq!(worker.join(|| 2, || 3), (2, 3));
     }
 }
