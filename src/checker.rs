@@ -10,8 +10,9 @@
 //! the reference physics (the interval's velocity trapezoid solved for its end velocity), then
 //! the interval's position trapezoid, the impact map `M(Q) (Qd+ - Qd-) = 0` off the spine row,
 //! the torso's linear momentum across the lock (`impact_momentum`), and the spine moving into
-//! its stop before the lock. Models the reference does not know get the model-independent
-//! families only (forces, joint ranges and speeds, spine locks and spring) and a note.
+//! its stop before the lock. The reference knows the rigid, hybrid and revolute bodies;
+//! models it does not know get the model-independent families only (forces, joint ranges and
+//! speeds, spine locks and spring) and a note in `unchecked`.
 
 use crate::config::SpringMode;
 use crate::reference::{Body, Params};
@@ -371,12 +372,12 @@ pub fn check(jump: &Jump, t: &Trajectory) -> CheckReport {
     // Initial state.
     let q0 = &t.q_body[0];
     let legs0 = body.legs(&p, q0, &t.q_legs[0]);
-    let c0 = body.torso(q0, &t.qd_body[0]);
+    let c0 = body.torso(&p, q0, &t.qd_body[0]);
     let pose = &cfg.pose;
     tally.eq("initial_state", 0, c0[0] - pose.x);
     tally.eq("initial_state", 0, c0[1] - pose.z);
     tally.eq("initial_state", 0, q0[2] - pose.theta_deg.to_radians());
-    if body == Body::Hybrid {
+    if body != Body::Rigid {
         // (A free l_s,min is checked by `design_bounds` and `spine_lock`.)
         if let (Some(s), None) = (jump.spine, jump.mechanics.free_lock_initial) {
             tally.eq("initial_state", 0, q0[3] - s.lock_initial);
@@ -471,7 +472,7 @@ pub fn check(jump: &Jump, t: &Trajectory) -> CheckReport {
 
     // Takeoff.
     let (qn, qdn) = (&t.q_body[n_int], &t.qd_body[n_int]);
-    let c = body.torso(qn, qdn);
+    let c = body.torso(&p, qn, qdn);
     tally.add("takeoff", n_int, lim.v_min - c[2]);
     tally.add("takeoff", n_int, lim.v_min - c[3]);
     tally.add("takeoff", n_int, qn[2]);

@@ -77,6 +77,22 @@ impl RefModel {
                     ("l_rest", 0.7499),
                 ],
             ),
+            Body::Revolute => (
+                "revolute",
+                vec!["x_h", "z_h", "theta_h", "phi"],
+                vec![
+                    ("m_f", 11.25),
+                    ("m_h", 11.25),
+                    ("I_f", 0.075),
+                    ("I_h", 0.075),
+                    ("l_f", 0.4),
+                    ("l_h", 0.4),
+                    ("phi_init", 0.5),
+                    ("phi_final", 0.0),
+                    ("k_phi", 35.0),
+                    ("phi_rest", -0.25),
+                ],
+            ),
         };
         let mut params: Vec<ParamInfo> = extra
             .into_iter()
@@ -113,7 +129,7 @@ impl RefModel {
             ("q", legs.clone()),
             ("F", forces.clone()),
         ];
-        if body == Body::Hybrid {
+        if body != Body::Rigid {
             dyn_blocks.push(("F_s", vec!["F_s"]));
         }
         let mut fns = vec![
@@ -134,29 +150,38 @@ impl RefModel {
                 vec!["p_cx", "p_cz", "v_cx", "v_cz"],
             ),
         ];
-        let spine = if body == Body::Hybrid {
+        let spine_names = match body {
+            Body::Rigid => None,
+            Body::Hybrid => Some((JointKind::Prismatic, ["l_s_min", "l_s_max", "k_s", "l_rest"])),
+            Body::Revolute => Some((
+                JointKind::Revolute,
+                ["phi_init", "phi_final", "k_phi", "phi_rest"],
+            )),
+        };
+        let spine = if let Some((kind, [lock_initial, lock_final, stiffness, rest])) = spine_names
+        {
             fns.push(function(
                 "energy",
                 vec![
                     ("Q", q.clone()),
                     ("Qd", qd),
-                    ("spring", vec!["k_s", "l_rest"]),
+                    ("spring", vec![stiffness, rest]),
                 ],
                 vec!["T", "V", "V_s"],
             ));
             fns.push(function(
                 "spring_force",
-                vec![("Q", q), ("spring", vec!["k_s", "l_rest"])],
+                vec![("Q", q), ("spring", vec![stiffness, rest])],
                 vec!["F_s"],
             ));
             Some(SpineInfo {
                 coordinate: 3,
-                kind: JointKind::Prismatic,
+                kind,
                 form: SpringForm::Explicit,
-                lock_initial: "l_s_min",
-                lock_final: "l_s_max",
-                stiffness: "k_s",
-                rest: "l_rest",
+                lock_initial,
+                lock_final,
+                stiffness,
+                rest,
             })
         } else {
             fns.push(function(
@@ -198,7 +223,7 @@ impl RefModel {
                 let (qd, qdd) = (&args[n..2 * n], &args[2 * n..3 * n]);
                 let ql: [f64; 4] = args[3 * n..3 * n + 4].try_into().unwrap();
                 let f: [f64; 4] = args[3 * n + 4..3 * n + 8].try_into().unwrap();
-                let fs = if self.body == Body::Hybrid {
+                let fs = if self.body != Body::Rigid {
                     args[3 * n + 8]
                 } else {
                     0.0
@@ -229,12 +254,12 @@ impl RefModel {
                 let f: [f64; 4] = args[n + 4..n + 8].try_into().unwrap();
                 out.copy_from_slice(&self.body.joint_torques(&p, q, &ql, &f));
             }
-            "torso" => out.copy_from_slice(&self.body.torso(q, &args[n..2 * n])),
+            "torso" => out.copy_from_slice(&self.body.torso(&p, q, &args[n..2 * n])),
             "energy" => {
                 let (t, v) = self.body.energy(&p, q, &args[n..2 * n]);
                 out[0] = t;
                 out[1] = v;
-                out[2] = if self.body == Body::Hybrid {
+                out[2] = if self.body != Body::Rigid {
                     let (k, l) = (args[2 * n], args[2 * n + 1]);
                     0.5 * k * (l - q[3]).powi(2)
                 } else {

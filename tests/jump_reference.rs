@@ -1,24 +1,32 @@
-//! The generated rigid and hybrid models agree with the hand-written reference physics the
-//! checker uses (two independent derivations of the same spec), and the assembled NLP's
-//! derivatives agree with finite differences of its own values.
+//! The generated rigid, hybrid and revolute models agree with the hand-written reference
+//! physics the checker uses (two independent derivations of the same spec, and of the
+//! revolute model file), and the assembled NLP's derivatives agree with finite differences of
+//! its own values.
 
 use rand::{Rng, SeedableRng};
 use solver::Problem;
 use spinejump::reference::{Body, Params};
 use spinejump::{Jump, RunConfig};
 
+/// The model's jump with the sample setup (the revolute model with its own configuration:
+/// the sample posture is out of its legs' reach).
 fn build(model: &str) -> Jump {
-    Jump::build(&RunConfig {
-        model: model.into(),
-        ..RunConfig::default()
-    })
-    .unwrap()
+    let config = if model == "revolute" {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/revolute.toml");
+        RunConfig::from_file(&path).unwrap()
+    } else {
+        RunConfig {
+            model: model.into(),
+            ..RunConfig::default()
+        }
+    };
+    Jump::build(&config).unwrap()
 }
 
 #[test]
 fn generated_functions_equal_the_reference_physics() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(7);
-    for model in ["rigid", "hybrid"] {
+    for model in ["rigid", "hybrid", "revolute"] {
         let j = build(model);
         let info = j.model.info();
         let body = Body::from_coordinates(info.coordinates).unwrap();
@@ -71,7 +79,7 @@ fn generated_functions_equal_the_reference_physics() {
                 );
             }
             let c = j.geometry.torso(&q, &qd, &j.params);
-            let want = body.torso(&q, &qd);
+            let want = body.torso(&p, &q, &qd);
             for (a, b) in c.iter().zip(&want) {
                 assert!((a - b).abs() < 1e-12, "{model} torso {a} vs {b}");
             }

@@ -54,8 +54,8 @@ fn the_revolute_model_runs_and_the_checker_passes() {
         "revolute: {} D = {:.4} m after {} iterations, {:.1} s",
         s.status, s.d, s.iterations, s.solve_seconds
     );
-    // The reference physics of the checker knows the rigid and hybrid bodies only: for this
-    // model it checks the model-independent families and says which it could not check.
+    // The checker's reference physics knows this body too (written from the model file, not
+    // generated): every family is checked, nothing is left out.
     for f in &o.check.families {
         assert!(
             f.max_violation <= CHECK_TOL,
@@ -66,6 +66,13 @@ fn the_revolute_model_runs_and_the_checker_passes() {
         );
     }
     for family in [
+        "initial_state",
+        "dynamics",
+        "stance_foot",
+        "clearance",
+        "torque",
+        "takeoff",
+        "objective",
         "joint_range",
         "joint_speed",
         "friction",
@@ -81,11 +88,18 @@ fn the_revolute_model_runs_and_the_checker_passes() {
             "family {family} not checked"
         );
     }
-    assert!(
-        o.check.unchecked.iter().any(|u| u.contains("revolute")),
-        "{:?}",
-        o.check.unchecked
-    );
+    assert!(o.check.unchecked.is_empty(), "{:?}", o.check.unchecked);
+    // ... and the dynamics check has teeth: the spine's speed at one node of the elastic
+    // phase, or the fore foot's normal force on one stance interval, nudged.
+    let dynamics = |t: &spinejump::trajectory::Trajectory| {
+        spinejump::checker::check(&o.jump, t).family("dynamics").unwrap()
+    };
+    let mut t = o.trajectory.clone();
+    t.qd_body[o.jump.schedule.release + 2][3] += 1e-3;
+    assert!(dynamics(&t) > 1e-5, "{}", dynamics(&t));
+    let mut t = o.trajectory.clone();
+    t.forces[1][1] += 1.0;
+    assert!(dynamics(&t) > 1e-5, "{}", dynamics(&t));
     // A real jump forward and up, and D is the reported takeoff velocity's.
     assert!(s.vx > 0.0 && s.vz > 0.0 && s.d > 0.5, "{s:?}");
     assert!((s.d - 2.0 * s.vx * s.vz / 9.81).abs() < 1e-9);
