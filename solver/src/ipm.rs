@@ -367,6 +367,58 @@ fn average_complementarity(it: &Iterate, lo: &[f64], hi: &[f64]) -> f64 {
     }
 }
 
+/// The bound multipliers' Newton steps for the primal step `dw` at `mu`:
+/// `dz_L = μ/s_L − z_L − (z_L/s_L) dw`, `dz_U = μ/s_U − z_U + (z_U/s_U) dw` (0 where
+/// unbounded).
+fn bound_multiplier_steps(
+    it: &Iterate,
+    dw: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+    mu: f64,
+    dzl: &mut [f64],
+    dzu: &mut [f64],
+) {
+    for i in 0..it.w.len() {
+        dzl[i] = 0.0;
+        dzu[i] = 0.0;
+        if lo[i].is_finite() {
+            let sl = it.w[i] - lo[i];
+            dzl[i] = mu / sl - it.zl[i] - it.zl[i] / sl * dw[i];
+        }
+        if hi[i].is_finite() {
+            let su = hi[i] - it.w[i];
+            dzu[i] = mu / su - it.zu[i] + it.zu[i] / su * dw[i];
+        }
+    }
+}
+
+/// IPOPT's primal-dual system error of the barrier problem at `mu` (the soft restoration
+/// phase's measure): the 1-norms of the Lagrangian gradient, of the constraints and of
+/// `s z − μ` over the bounded sides, each divided by its length, summed.
+fn primal_dual_error(
+    grad_lag: &[f64],
+    c: &[f64],
+    (w, zl, zu): (&[f64], &[f64], &[f64]),
+    lo: &[f64],
+    hi: &[f64],
+    mu: f64,
+) -> f64 {
+    let per = |sum: f64, len: usize| if len > 0 { sum / len as f64 } else { 0.0 };
+    let (mut compl, mut sides) = (0.0, 0usize);
+    for i in 0..w.len() {
+        if lo[i].is_finite() {
+            compl += ((w[i] - lo[i]) * zl[i] - mu).abs();
+            sides += 1;
+        }
+        if hi[i].is_finite() {
+            compl += ((hi[i] - w[i]) * zu[i] - mu).abs();
+            sides += 1;
+        }
+    }
+    per(norm1(grad_lag), grad_lag.len()) + per(norm1(c), c.len()) + per(compl, sides)
+}
+
 /// Everything the main loop needs from the restoration phase when it is invoked.
 struct RestorationRequest<'a> {
     filter: &'a Filter,
@@ -466,11 +518,15 @@ fn run(
         alpha_du: 0.0,
         alpha_pr: 0.0,
         ls: 0,
+        soft_restoration: false,
     };
     let mu_floor = s
         .mu_min
         .max(s.tol.min(s.compl_inf_tol) / (s.barrier_tol_factor + 1.0));
     let mut resto_returns = 0usize;
+    // IPOPT's soft restoration phase: in it (`Some(iterations so far)`), the backtracking
+    // search is skipped and only the step cut by the fraction to the boundary is tried.
+    let mut soft_resto: Option<usize> = None;
     let mut recorded = (std::time::Duration::ZERO, 0usize);
     let mut free_mode = s.mu_strategy == MuStrategy::Adaptive && !in_resto;
     let mut best_error = f64::INFINITY;
@@ -840,6 +896,9 @@ fn run(
         let mut soc_tried = false;
         let mut eval_failures = 0usize;
         loop {
+            if soft_resto.is_some() {
+                break;
+            }
             trials += 1;
             for i in 0..n {
                 trial_w[i] = it.w[i] + alpha * dw[i];
@@ -989,6 +1048,83 @@ fn run(
             );
         }
 
+        // ---------------------------------------------------------- soft restoration phase
+        // (IPOPT's `TrySoftRestoStep`): in the main phase, when the backtracking search found
+        // nothing (or is skipped in the soft phase), try the step cut only by the fraction to
+        // the boundary, primal and dual alike; the filter accepts it, or it must reduce the
+        // primal-dual error. Entering the phase puts the current point into the filter, as
+        // the restoration phase proper would.
+        let mut soft_alpha_du = None;
+        if accepted.is_none()
+            && !in_resto
+            && !free_mode
+            && s.soft_resto_pderror_reduction_factor > 0.0
+        {
+            let count = match soft_resto {
+                Some(k) => k + 1,
+                None => {
+                    filter.add((1.0 - s.gamma_theta) * theta, phi - s.gamma_phi * theta);
+                    0
+                }
+            };
+            if count <= s.max_soft_resto_iters {
+                bound_multiplier_steps(&it, &dw, &lo, &hi, mu, &mut dzl, &mut dzu);
+                let alpha = alpha_max
+                    .min(dual_step_max(&it.zl, &dzl, tau))
+                    .min(dual_step_max(&it.zu, &dzu, tau));
+                let w_t: Vec<f64> = it.w.iter().zip(&dw).map(|(w, d)| w + alpha * d).collect();
+                trials += 1;
+                if let Ok(tev) = evaluate(nlp, &w_t) {
+                    let theta_t = norm1(&tev.c);
+                    let phi_t = barrier.phi(tev.f, &w_t, mu).unwrap_or(f64::NAN);
+                    let original = accept(theta_t, phi_t, 0.0, &filter).is_some();
+                    let reduces = original || {
+                        let y_t: Vec<f64> =
+                            it.y.iter().zip(&dy).map(|(y, d)| y + alpha * d).collect();
+                        let step = |z: &[f64], dz: &[f64]| -> Vec<f64> {
+                            z.iter().zip(dz).map(|(z, d)| z + alpha * d).collect()
+                        };
+                        let (zl_t, zu_t) = (step(&it.zl, &dzl), step(&it.zu, &dzu));
+                        let mut lag_t = vec![0.0; n];
+                        jac_t_times(&jac_structure, &tev.jac, &y_t, &mut lag_t);
+                        for i in 0..n {
+                            lag_t[i] += tev.grad[i] - zl_t[i] + zu_t[i];
+                        }
+                        let trial_error = primal_dual_error(
+                            &lag_t,
+                            &tev.c,
+                            (&w_t, &zl_t, &zu_t),
+                            &lo,
+                            &hi,
+                            mu,
+                        );
+                        let error = primal_dual_error(
+                            &grad_lag,
+                            &ev.c,
+                            (&it.w, &it.zl, &it.zu),
+                            &lo,
+                            &hi,
+                            mu,
+                        );
+                        trial_error <= s.soft_resto_pderror_reduction_factor * error
+                    };
+                    if reduces && phi_t.is_finite() {
+                        soft_resto = if original { None } else { Some(count) };
+                        soft_alpha_du = Some(alpha);
+                        phi_known = Some((tev.f, mu, phi_t, w_t.clone()));
+                        accepted = Some((
+                            w_t,
+                            std::mem::take(&mut dw),
+                            std::mem::take(&mut dy),
+                            alpha,
+                            false,
+                            tev,
+                        ));
+                    }
+                }
+            }
+        }
+
         let Some((new_w, step_w, step_y, alpha_pr, augment, tev)) = accepted else {
             // ------------------------------------------------------------ restoration
             if free_mode {
@@ -1007,7 +1143,11 @@ fn run(
                     "the restoration phase's line search failed".into(),
                 );
             }
-            filter.add((1.0 - s.gamma_theta) * theta, phi - s.gamma_phi * theta);
+            if s.soft_resto_pderror_reduction_factor == 0.0 {
+                // (Otherwise the soft restoration phase's start put it there.)
+                filter.add((1.0 - s.gamma_theta) * theta, phi - s.gamma_phi * theta);
+            }
+            soft_resto = None;
             resto_returns += 1;
             if resto_returns > 20 {
                 return fail(
@@ -1043,6 +1183,7 @@ fn run(
                         alpha_du: 0.0,
                         alpha_pr: 0.0,
                         ls: 0,
+                        soft_restoration: false,
                         ..log
                     };
                     continue;
@@ -1061,20 +1202,12 @@ fn run(
         if augment {
             filter.add((1.0 - s.gamma_theta) * theta, phi - s.gamma_phi * theta);
         }
-        // Bound multiplier steps for the accepted primal direction.
-        for i in 0..n {
-            dzl[i] = 0.0;
-            dzu[i] = 0.0;
-            if lo[i].is_finite() {
-                let sl = it.w[i] - lo[i];
-                dzl[i] = mu / sl - it.zl[i] - it.zl[i] / sl * step_w[i];
-            }
-            if hi[i].is_finite() {
-                let su = hi[i] - it.w[i];
-                dzu[i] = mu / su - it.zu[i] + it.zu[i] / su * step_w[i];
-            }
-        }
-        let alpha_du = dual_step_max(&it.zl, &dzl, tau).min(dual_step_max(&it.zu, &dzu, tau));
+        // Bound multiplier steps for the accepted primal direction (a soft restoration step
+        // takes them with the primal step's length).
+        bound_multiplier_steps(&it, &step_w, &lo, &hi, mu, &mut dzl, &mut dzu);
+        let alpha_du = soft_alpha_du.unwrap_or_else(|| {
+            dual_step_max(&it.zl, &dzl, tau).min(dual_step_max(&it.zu, &dzu, tau))
+        });
         for r in 0..m {
             it.y[r] += alpha_pr * step_y[r];
         }
@@ -1124,6 +1257,7 @@ fn run(
             alpha_du,
             alpha_pr,
             ls: trials,
+            soft_restoration: soft_alpha_du.is_some(),
         };
     }
 }

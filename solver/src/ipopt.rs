@@ -144,6 +144,8 @@ fn record(p: &mut Adapter, d: ipopt::IntermediateCallbackData) -> bool {
         alpha_du: d.alpha_du,
         alpha_pr: d.alpha_pr,
         ls: d.ls_trials as usize,
+        // (The callback does not say; IPOPT's log shows it in the α_pr column.)
+        soft_restoration: false,
     });
     true
 }

@@ -148,6 +148,9 @@ pub struct IterationLog {
     pub alpha_pr: f64,
     /// Number of backtracking trials of the line search.
     pub ls: usize,
+    /// The step was one of the soft restoration phase (IPOPT marks it `s` or `S`), taken
+    /// after the backtracking search failed; see `Settings::soft_resto_pderror_reduction_factor`.
+    pub soft_restoration: bool,
 }
 
 impl Solution {

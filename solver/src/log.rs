@@ -15,7 +15,7 @@ pub(crate) fn print_line(l: &IterationLog) {
         "    -".to_string()
     };
     eprintln!(
-        "{:4}{} {:14.7e} {:8.2e} {:8.2e} {:5.1} {:8.2e} {} {:8.2e} {:8.2e} {:3}",
+        "{:4}{} {:14.7e} {:8.2e} {:8.2e} {:5.1} {:8.2e} {} {:8.2e} {:8.2e}{}{:3}",
         l.iter,
         if l.restoration { "r" } else { " " },
         l.objective,
@@ -26,6 +26,7 @@ pub(crate) fn print_line(l: &IterationLog) {
         rg,
         l.alpha_du,
         l.alpha_pr,
+        if l.soft_restoration { "s" } else { " " },
         l.ls
     );
 }

@@ -185,6 +185,17 @@ pub struct Settings {
     /// Reject trial points whose barrier objective grows by more than this many orders of
     /// magnitude (IPOPT `obj_max_inc`, 5).
     pub obj_max_inc: f64,
+    /// The soft restoration phase (IPOPT `soft_resto_pderror_reduction_factor`): when the
+    /// backtracking line search fails, the step cut only by the fraction to the boundary (one
+    /// length for primal and dual variables) is taken if the filter accepts it or it reduces
+    /// the primal-dual error of the barrier problem by this factor, before the restoration
+    /// phase proper is tried. Default 0, off, where IPOPT's is 0.9999: measured on the jump's
+    /// multi-starts it sent two of the paper spring's four starts to worse optima and one
+    /// hybrid start from 84 to 294 iterations, and HS065 from 27 to 31 (solver/README).
+    pub soft_resto_pderror_reduction_factor: f64,
+    /// Iterations in the soft restoration phase before the restoration phase proper
+    /// (IPOPT `max_soft_resto_iters`, 10).
+    pub max_soft_resto_iters: usize,
 
     // ---------------------------------------------------------------- restoration phase
     /// κ_resto: the restoration phase returns once the infeasibility fell below this fraction
@@ -314,6 +325,8 @@ impl Default for Settings {
             max_soc: 4,
             kappa_soc: 0.99,
             obj_max_inc: 5.0,
+            soft_resto_pderror_reduction_factor: 0.0,
+            max_soft_resto_iters: 10,
             required_infeasibility_reduction: 0.9,
             resto_penalty_parameter: 1000.0,
             bound_mult_reset_threshold: 1000.0,
@@ -588,6 +601,13 @@ impl Settings {
             s.obj_max_inc,
             s.obj_max_inc > 1.0,
             "must be > 1",
+        )?;
+        check(
+            "soft_resto_pderror_reduction_factor",
+            s.soft_resto_pderror_reduction_factor,
+            s.soft_resto_pderror_reduction_factor >= 0.0
+                && s.soft_resto_pderror_reduction_factor < 1.0,
+            "must lie in [0, 1)",
         )?;
         check(
             "required_infeasibility_reduction",

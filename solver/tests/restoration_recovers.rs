@@ -18,3 +18,34 @@ fn problems_that_pass_through_restoration_are_solved() {
     println!("through restoration: {through:?}");
     assert!(!through.is_empty());
 }
+
+/// IPOPT's soft restoration phase (with IPOPT's factor 0.9999; off by default here): on
+/// HS065 the backtracking search fails, and the step cut only by the fraction to the
+/// boundary is taken instead (it reduces the primal-dual error); the solve still ends at the
+/// problem's optimum. Switched off (the default), no such step is taken.
+#[test]
+fn the_soft_restoration_phase_steps_where_the_line_search_fails() {
+    let p = hock_schittkowski::by_name("HS065").unwrap();
+    let ipopt_like = Settings {
+        soft_resto_pderror_reduction_factor: 0.9999,
+        ..Settings::default()
+    };
+    let soft = Solver::new(ipopt_like).unwrap().solve(&p, None);
+    assert_eq!(soft.status, Status::Solved);
+    assert!((soft.objective - 0.953_528_856_7).abs() < 1e-7, "{}", soft.objective);
+    let steps: Vec<usize> = soft
+        .history
+        .iter()
+        .filter(|h| h.soft_restoration)
+        .map(|h| h.iter)
+        .collect();
+    assert!(!steps.is_empty(), "no soft restoration step");
+    // A soft step is a full step to the boundary: one trial, no backtracking.
+    for h in soft.history.iter().filter(|h| h.soft_restoration) {
+        assert!(!h.restoration && h.ls >= 1 && h.alpha_pr > 0.0, "{h:?}");
+    }
+    let hard = Solver::new(Settings::default()).unwrap().solve(&p, None);
+    assert_eq!(hard.status, Status::Solved);
+    assert!(hard.history.iter().all(|h| !h.soft_restoration));
+    assert!(hard.history.iter().any(|h| h.restoration));
+}
