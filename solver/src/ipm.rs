@@ -639,6 +639,7 @@ fn run(
                 mu = (0.8 * average_complementarity(&it, &lo, &hi)).max(mu_floor);
                 tau = s.tau_min.max(1.0 - mu);
                 filter.clear();
+                soft_resto = None;
                 mu_changed = true;
             }
         }
@@ -660,7 +661,10 @@ fn run(
                 }
                 mu = new_mu;
                 tau = s.tau_min.max(1.0 - mu);
+                // A new barrier problem resets the line search (IPOPT's `Reset`): a new
+                // filter, and no soft restoration phase.
                 filter.clear();
+                soft_resto = None;
                 mu_changed = true;
             }
         }
@@ -801,6 +805,7 @@ fn run(
                         mu = new_mu;
                         tau = s.tau_min.max(1.0 - mu);
                         filter.clear();
+                        soft_resto = None;
                     }
                 }
                 barrier.grad_phi(&ev.grad, &it.w, mu, &mut grad_phi);
