@@ -136,7 +136,8 @@ impl Halves {
         }
     }
 
-    /// The fore CoM's velocity Jacobian row for Cartesian direction `d`: `[1, 0 | 0, 1, ..]`.
+    /// Row `d` (0 = x, 1 = z) of the fore CoM's velocity Jacobian with respect to
+    /// `[x_h, z_h, theta_h, phi]`.
     fn jacobian_row(&self, d: usize) -> [f64; 4] {
         let mut row = [0.0; 4];
         row[d] = 1.0;
