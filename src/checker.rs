@@ -237,19 +237,66 @@ fn check_impact(
     tally.add("impact", k, -toward * qd_minus[s.coordinate]);
 }
 
+/// Whether the reference physics of `body` is the mechanics of `jump`'s model. A body is
+/// recognized by its model's coordinate names, so a model file that keeps them but moves a
+/// joint or a mass (a copied revolute spine with its pin elsewhere, say) must not be checked
+/// against the wrong equations. Compared at the trajectory's first and last nodes: the hips,
+/// knees and feet, and the mass matrix (the generated dynamics residual's change per unit
+/// acceleration, in which every force term cancels). `Err` says what differs.
+fn reference_matches(jump: &Jump, body: Body, p: &Params, t: &Trajectory) -> Result<(), String> {
+    let n = body.n();
+    let tol = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()));
+    for k in [0, t.q_body.len() - 1] {
+        let (q, ql) = (&t.q_body[k], &t.q_legs[k]);
+        let points = jump.geometry.points(q, ql, &jump.params);
+        let legs = body.legs(p, q, ql);
+        let reference = legs.iter().flat_map(|l| [l.hip, l.knee, l.foot]).flatten();
+        if points.len() != 12 || !points.iter().zip(reference).all(|(a, b)| tol(*a, b)) {
+            return Err(format!("its hips, knees or feet at node {k}"));
+        }
+        let zero = vec![0.0; n];
+        let residual = |qdd: &[f64]| {
+            jump.dynamics_residual(q, &zero, qdd, ql, &[0.0; 4], 0.0, &[1.0, 1.0])
+        };
+        let base = residual(&zero);
+        let m = body.mass_matrix(p, q);
+        for j in 0..n {
+            let mut e = zero.clone();
+            e[j] = 1.0;
+            let column = residual(&e);
+            if (0..n).any(|i| !tol(column[i] - base[i], m[i * n + j])) {
+                return Err(format!("its mass matrix (column {j}) at node {k}"));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Check a trajectory of `jump` against the spec.
 pub fn check(jump: &Jump, t: &Trajectory) -> CheckReport {
     let info = jump.model.info();
     let names: Vec<&str> = info.params.iter().map(|p| p.name).collect();
     let p = Params::from_named(&names, &jump.params);
-    let body = Body::from_coordinates(info.coordinates);
+    let mut unchecked = Vec::new();
+    let body = Body::from_coordinates(info.coordinates).filter(|&b| {
+        match reference_matches(jump, b, &p, t) {
+            Ok(()) => true,
+            Err(what) => {
+                unchecked.push(format!(
+                    "the reference physics' {b:?} body, which model {} names its coordinates \
+                     after, differs from the model in {what}: the body's families are not checked",
+                    info.name
+                ));
+                false
+            }
+        }
+    });
     let cfg = &jump.config;
     let lim = &cfg.limits;
     let sch = &jump.schedule;
     let ts = sch.time_step;
     let g = jump.gravity;
     let mut tally = Tally::default();
-    let mut unchecked = Vec::new();
     let n_int = sch.n_intervals;
     let spring = t.spring;
     // The time step of every interval (variant free-times: as the trajectory implies it).
@@ -483,5 +530,49 @@ pub fn check(jump: &Jump, t: &Trajectory) -> CheckReport {
     CheckReport {
         families: tally.families,
         unchecked,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::RunConfig;
+
+    fn jump(model: &str) -> Jump {
+        let config = if model == "revolute" {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/revolute.toml");
+            RunConfig::from_file(&path).unwrap()
+        } else {
+            RunConfig {
+                model: model.into(),
+                ..RunConfig::default()
+            }
+        };
+        Jump::build(&config).unwrap()
+    }
+
+    /// The reference body is used only where it is the model's mechanics: each spine model
+    /// matches its own body and not the other's (same number of coordinates, other joint and
+    /// masses), and the check then says why it left the body's families out.
+    #[test]
+    fn a_reference_body_is_used_only_for_the_mechanics_it_describes() {
+        for (model, own, other) in [
+            ("hybrid", Body::Hybrid, Body::Revolute),
+            ("revolute", Body::Revolute, Body::Hybrid),
+        ] {
+            let j = jump(model);
+            let names: Vec<&str> = j.model.info().params.iter().map(|p| p.name).collect();
+            let p = Params::from_named(&names, &j.params);
+            let t = j.decode(&crate::guess::static_guess(&j));
+            assert_eq!(reference_matches(&j, own, &p, &t), Ok(()), "{model}");
+            let e = reference_matches(&j, other, &p, &t).unwrap_err();
+            assert!(e.contains("node 0"), "{model}: {e}");
+        }
+        // Through `check`: a model that is its body's mechanics keeps every family.
+        let j = jump("hybrid");
+        let t = j.decode(&crate::guess::static_guess(&j));
+        let report = check(&j, &t);
+        assert!(report.unchecked.is_empty(), "{:?}", report.unchecked);
+        assert!(report.family("dynamics").is_some());
     }
 }
