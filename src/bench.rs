@@ -140,10 +140,28 @@ pub fn measure(
     Ok(rows)
 }
 
-/// Run the benchmark and format its table.
+/// Run the benchmark and format its table, headed by the machine it ran on (timings differ
+/// between machines by factors, so a figure is only worth its machine).
 pub fn run(base: &RunConfig, repeat: usize, vs_ipopt: bool) -> Result<String, JumpError> {
     let rows = measure(base, repeat, vs_ipopt)?;
-    Ok(format_rows(&rows, repeat))
+    Ok(format!("{}\n{}", machine(), format_rows(&rows, repeat)))
+}
+
+/// `machine: <CPU model>, <n> logical CPUs` (the model from `/proc/cpuinfo` where there is
+/// one).
+pub fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|info| {
+            info.lines().find_map(|l| {
+                l.strip_prefix("model name")?
+                    .split_once(':')
+                    .map(|(_, v)| v.trim().to_string())
+            })
+        })
+        .unwrap_or_else(|| "CPU model unknown".into());
+    let n = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!("machine: {cpu}, {n} logical CPUs")
 }
 
 /// The benchmark table (and the IPOPT comparison, if measured).

@@ -255,9 +255,8 @@ fn reference_matches(jump: &Jump, body: Body, p: &Params, t: &Trajectory) -> Res
             return Err(format!("its hips, knees or feet at node {k}"));
         }
         let zero = vec![0.0; n];
-        let residual = |qdd: &[f64]| {
-            jump.dynamics_residual(q, &zero, qdd, ql, &[0.0; 4], 0.0, &[1.0, 1.0])
-        };
+        let residual =
+            |qdd: &[f64]| jump.dynamics_residual(q, &zero, qdd, ql, &[0.0; 4], 0.0, &[1.0, 1.0]);
         let base = residual(&zero);
         let m = body.mass_matrix(p, q);
         for j in 0..n {
@@ -540,7 +539,8 @@ mod tests {
 
     fn jump(model: &str) -> Jump {
         let config = if model == "revolute" {
-            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/revolute.toml");
+            let path =
+                std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/revolute.toml");
             RunConfig::from_file(&path).unwrap()
         } else {
             RunConfig {

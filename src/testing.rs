@@ -152,14 +152,16 @@ impl RefModel {
         ];
         let spine_names = match body {
             Body::Rigid => None,
-            Body::Hybrid => Some((JointKind::Prismatic, ["l_s_min", "l_s_max", "k_s", "l_rest"])),
+            Body::Hybrid => Some((
+                JointKind::Prismatic,
+                ["l_s_min", "l_s_max", "k_s", "l_rest"],
+            )),
             Body::Revolute => Some((
                 JointKind::Revolute,
                 ["phi_init", "phi_final", "k_phi", "phi_rest"],
             )),
         };
-        let spine = if let Some((kind, [lock_initial, lock_final, stiffness, rest])) = spine_names
-        {
+        let spine = if let Some((kind, [lock_initial, lock_final, stiffness, rest])) = spine_names {
             fns.push(function(
                 "energy",
                 vec![

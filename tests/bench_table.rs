@@ -62,3 +62,12 @@ fn vs_ipopt_solves_the_same_nlp_from_the_same_start() {
     assert!((ip.distance + 2.0 * ip.objective / 9.81).abs() < 1e-6);
     assert!(spinejump::bench::format_rows(&rows, 1).contains("wall-time ratio"));
 }
+
+/// The benchmark names the machine it ran on.
+#[test]
+fn the_machine_line_names_the_cpu_count() {
+    let line = spinejump::bench::machine();
+    let n = std::thread::available_parallelism().map_or(1, |n| n.get());
+    assert!(line.starts_with("machine: "), "{line}");
+    assert!(line.ends_with(&format!(", {n} logical CPUs")), "{line}");
+}

@@ -92,7 +92,9 @@ fn the_revolute_model_runs_and_the_checker_passes() {
     // ... and the dynamics check has teeth: the spine's speed at one node of the elastic
     // phase, or the fore foot's normal force on one stance interval, nudged.
     let dynamics = |t: &spinejump::trajectory::Trajectory| {
-        spinejump::checker::check(&o.jump, t).family("dynamics").unwrap()
+        spinejump::checker::check(&o.jump, t)
+            .family("dynamics")
+            .unwrap()
     };
     let mut t = o.trajectory.clone();
     t.qd_body[o.jump.schedule.release + 2][3] += 1e-3;

@@ -1095,14 +1095,8 @@ fn run(
                         for i in 0..n {
                             lag_t[i] += tev.grad[i] - zl_t[i] + zu_t[i];
                         }
-                        let trial_error = primal_dual_error(
-                            &lag_t,
-                            &tev.c,
-                            (&w_t, &zl_t, &zu_t),
-                            &lo,
-                            &hi,
-                            mu,
-                        );
+                        let trial_error =
+                            primal_dual_error(&lag_t, &tev.c, (&w_t, &zl_t, &zu_t), &lo, &hi, mu);
                         let error = primal_dual_error(
                             &grad_lag,
                             &ev.c,

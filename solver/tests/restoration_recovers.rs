@@ -32,7 +32,11 @@ fn the_soft_restoration_phase_steps_where_the_line_search_fails() {
     };
     let soft = Solver::new(ipopt_like).unwrap().solve(&p, None);
     assert_eq!(soft.status, Status::Solved);
-    assert!((soft.objective - 0.953_528_856_7).abs() < 1e-7, "{}", soft.objective);
+    assert!(
+        (soft.objective - 0.953_528_856_7).abs() < 1e-7,
+        "{}",
+        soft.objective
+    );
     let steps: Vec<usize> = soft
         .history
         .iter()
