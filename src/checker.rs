@@ -553,7 +553,8 @@ mod tests {
 
     /// The reference body is used only where it is the model's mechanics: each spine model
     /// matches its own body and not the other's (same number of coordinates, other joint and
-    /// masses), and the check then says why it left the body's families out.
+    /// masses; the message names the first difference), and a matching model keeps every
+    /// family.
     #[test]
     fn a_reference_body_is_used_only_for_the_mechanics_it_describes() {
         for (model, own, other) in [
