@@ -537,16 +537,15 @@ mod tests {
     use super::*;
     use crate::RunConfig;
 
+    /// The hybrid's sample setup, or the revolute model's own configuration.
     fn jump(model: &str) -> Jump {
-        let config = if model == "revolute" {
-            let path =
-                std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/revolute.toml");
-            RunConfig::from_file(&path).unwrap()
-        } else {
-            RunConfig {
+        let revolute = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/revolute.toml");
+        let config = match model {
+            "revolute" => RunConfig::from_file(std::path::Path::new(revolute)).unwrap(),
+            _ => RunConfig {
                 model: model.into(),
                 ..RunConfig::default()
-            }
+            },
         };
         Jump::build(&config).unwrap()
     }

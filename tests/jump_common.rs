@@ -2,6 +2,21 @@
 #![allow(dead_code)]
 
 use spinejump::run::RunOutcome;
+use spinejump::RunConfig;
+
+/// The sample setup with `model`, or for the revolute model its own configuration
+/// (`configs/revolute.toml`: the sample posture is out of its legs' reach).
+pub fn model_config(model: &str) -> RunConfig {
+    if model == "revolute" {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/revolute.toml");
+        RunConfig::from_file(&path).unwrap()
+    } else {
+        RunConfig {
+            model: model.into(),
+            ..RunConfig::default()
+        }
+    }
+}
 
 /// Checker tolerance on every family (units of the constraint).
 pub const CHECK_TOL: f64 = 1e-6;

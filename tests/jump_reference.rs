@@ -6,21 +6,14 @@
 use rand::{Rng, SeedableRng};
 use solver::Problem;
 use spinejump::reference::{Body, Params};
-use spinejump::{Jump, RunConfig};
+use spinejump::Jump;
 
-/// The model's jump with the sample setup (the revolute model with its own configuration:
-/// the sample posture is out of its legs' reach).
+#[path = "jump_common.rs"]
+mod common;
+
+/// The model's jump with [`common::model_config`].
 fn build(model: &str) -> Jump {
-    let config = if model == "revolute" {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/revolute.toml");
-        RunConfig::from_file(&path).unwrap()
-    } else {
-        RunConfig {
-            model: model.into(),
-            ..RunConfig::default()
-        }
-    };
-    Jump::build(&config).unwrap()
+    Jump::build(&common::model_config(model)).unwrap()
 }
 
 #[test]

@@ -7,11 +7,9 @@ mod common;
 
 use common::CHECK_TOL;
 use spinejump::RunConfig;
-use std::path::Path;
 
 fn revolute_config() -> RunConfig {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/revolute.toml");
-    RunConfig::from_file(&path).unwrap()
+    common::model_config("revolute")
 }
 
 #[test]
