@@ -1,8 +1,8 @@
 //! Factorizes a KKT matrix dumped by a run (`SPINEJUMP_DUMP_KKT=path:call`, see the solver
 //! README) as the default solver kind does (the multifrontal LDLᵀ on the Ruiz-equilibrated
 //! matrix) at several pivot thresholds, and prints for each threshold the inertia, the
-//! delayed pivots, the time per factorization (equilibration included) and the accuracy of
-//! one unrefined solve; before that, the time of the equilibration alone. First it counts the primal rows whose equilibrated diagonal is weak
+//! delayed pivots, the time per factorization (equilibration included; the median and the
+//! best of blocks of ten) and the accuracy of one unrefined solve; before that, the time of the equilibration alone. First it counts the primal rows whose equilibrated diagonal is weak
 //! (`|a_ii| ≤ 0.01 max_j |a_ij|`), the rows a threshold of 0.01 cannot take as 1×1 pivots.
 //!
 //! `cargo run --release -p solver --example kkt_thresholds -- FILE [REPEATS]`
@@ -86,17 +86,25 @@ fn main() {
             let us = t.elapsed().as_secs_f64() * 1e6 / repeats as f64;
             println!("equilibration alone: {us:.1} us per call");
             println!(
-                "threshold   inertia (+, -, 0)     delayed  2x2   ms/factorization  solve residual"
+                "threshold   inertia (+, -, 0)     delayed  2x2   ms/factorization (median, best)  solve residual"
             );
             header = false;
         }
         let mf = solver.inner();
         let (delayed, two) = (mf.delayed_pivots(), mf.two_by_two_pivots());
-        let t = Instant::now();
-        for _ in 0..repeats {
-            let _ = solver.factorize(values);
-        }
-        let ms = t.elapsed().as_secs_f64() * 1e3 / repeats as f64;
+        // Blocks of ten factorizations: the median block and the best one (this host's
+        // noise comes in bursts longer than a factorization; the best block is the cost).
+        let mut blocks: Vec<f64> = (0..repeats.div_ceil(10))
+            .map(|_| {
+                let t = Instant::now();
+                for _ in 0..10 {
+                    let _ = solver.factorize(values);
+                }
+                t.elapsed().as_secs_f64() * 1e3 / 10.0
+            })
+            .collect();
+        blocks.sort_by(f64::total_cmp);
+        let (ms, best) = (blocks[blocks.len() / 2], blocks[0]);
         let mut x = b.clone();
         let residual = match solver.solve(&mut x) {
             Ok(()) => {
@@ -111,7 +119,7 @@ fn main() {
             Err(e) => format!("failed: {e}"),
         };
         println!(
-            "{threshold:9.0e}   ({:5}, {:5}, {:3})  {delayed:9}  {two:4}   {ms:10.3}        {residual}",
+            "{threshold:9.0e}   ({:5}, {:5}, {:3})  {delayed:9}  {two:4}   {ms:10.3} {best:7.3}               {residual}",
             inertia.positive, inertia.negative, inertia.zero
         );
     }

@@ -167,19 +167,77 @@ struct Symbolic {
     a_src: Vec<usize>,
 }
 
-/// One eliminated front: its rows (permuted global indices, pivots first), `L` and `D`.
-#[derive(Default)]
-struct NodeFactor {
-    rows: Vec<usize>,
+/// One eliminated front, borrowed from a [`FactorStore`]: its rows (permuted global
+/// indices, pivots first), `L` and `D`.
+#[derive(Clone, Copy)]
+struct NodeFactor<'a> {
+    rows: &'a [usize],
     /// Number of pivots eliminated in this front.
     ne: usize,
     /// `L` restricted to the front, `rows.len() × ne` column-major, unit diagonal implied
     /// (and zero inside 2×2 pivots).
-    l: Vec<f64>,
+    l: &'a [f64],
     /// Diagonal of this front's block of `D`, in pivot order.
-    diag: Vec<f64>,
+    diag: &'a [f64],
     /// `off[k] != 0` couples pivots `k` and `k + 1` in a 2×2 block of `D`.
+    off: &'a [f64],
+}
+
+/// Where one front's factor lies in its [`FactorStore`].
+#[derive(Clone, Copy)]
+struct FrontSpan {
+    rows: usize,
+    nf: usize,
+    ne: usize,
+    l: usize,
+    pivots: usize,
+}
+
+/// The factors of one sequence of fronts (a parallel task, or the top), in execution
+/// order, each kind in one array: a factorization appends to them front after front and a
+/// solve reads them in the same order (or its reverse), so both stream through memory
+/// instead of visiting four separate allocations per front (most fronts are tiny: a
+/// factorization of the jump's KKT matrix writes about a thousand of them).
+#[derive(Default)]
+struct FactorStore {
+    spans: Vec<FrontSpan>,
+    rows: Vec<usize>,
+    l: Vec<f64>,
+    /// `D` in pivot order: the diagonal, and `off[k] != 0` coupling pivots `k`, `k + 1`.
+    diag: Vec<f64>,
     off: Vec<f64>,
+}
+
+impl FactorStore {
+    fn clear(&mut self) {
+        self.spans.clear();
+        self.rows.clear();
+        self.l.clear();
+        self.diag.clear();
+        self.off.clear();
+    }
+
+    /// The `i`-th front stored.
+    #[inline]
+    fn front(&self, i: usize) -> NodeFactor<'_> {
+        self.view(self.spans[i])
+    }
+
+    #[inline]
+    fn view(&self, f: FrontSpan) -> NodeFactor<'_> {
+        NodeFactor {
+            rows: &self.rows[f.rows..f.rows + f.nf],
+            ne: f.ne,
+            l: &self.l[f.l..f.l + f.ne * f.nf],
+            diag: &self.diag[f.pivots..f.pivots + f.ne],
+            off: &self.off[f.pivots..f.pivots + f.ne],
+        }
+    }
+
+    /// The fronts in the order stored.
+    fn fronts(&self) -> impl DoubleEndedIterator<Item = NodeFactor<'_>> + ExactSizeIterator {
+        self.spans.iter().map(|&f| self.view(f))
+    }
 }
 
 /// A contribution block waiting for its parent on the contribution stack: `m` rows (the
@@ -196,6 +254,8 @@ struct Contribution {
 /// The scratch space of one sequence of fronts: a parallel task, or the sequential top.
 #[derive(Default)]
 struct Workspace {
+    /// The factors of this sequence's fronts.
+    store: FactorStore,
     front: Vec<f64>,
     work: Vec<f64>,
     /// Local position of a global index in the current front (`usize::MAX` if absent).
@@ -220,8 +280,8 @@ struct Workspace {
 
 #[derive(Default)]
 struct Numeric {
-    /// The fronts' factors, in the execution order of [`Symbolic::order`].
-    nodes: Vec<NodeFactor>,
+    /// The top's workspace and fronts (the tasks' fronts come first in the execution order
+    /// of [`Symbolic::order`]).
     top: Workspace,
     tasks: Vec<Workspace>,
     x: Vec<f64>,
@@ -272,8 +332,8 @@ impl Multifrontal {
 
     /// Size (rows) of the largest front of the last factorization and the number of fronts.
     pub fn largest_front(&self) -> (usize, usize) {
-        let max = self.numeric.nodes.iter().map(|f| f.rows.len()).max();
-        (max.unwrap_or(0), self.numeric.nodes.len())
+        let max = self.numeric.fronts().map(|f| f.rows.len()).max();
+        (max.unwrap_or(0), self.numeric.fronts().count())
     }
 
     /// The pivot threshold the next factorization uses.
@@ -290,8 +350,8 @@ impl Multifrontal {
 
     /// Number of 2×2 pivots in the last factorization.
     pub fn two_by_two_pivots(&self) -> usize {
-        let nodes = self.numeric.nodes.iter();
-        nodes
+        self.numeric
+            .fronts()
             .map(|f| f.off.iter().filter(|v| **v != 0.0).count())
             .sum()
     }
@@ -937,8 +997,10 @@ with_avx2! {
 }
 
 impl Workspace {
-    /// Empties the contribution stack; `pos` is kept all `usize::MAX` between fronts.
+    /// Empties the contribution stack and the stored factors; `pos` is kept all
+    /// `usize::MAX` between fronts.
     fn reset(&mut self, n: usize) {
+        self.store.clear();
         if self.pos.len() != n {
             self.pos.clear();
             self.pos.resize(n, usize::MAX);
@@ -950,38 +1012,38 @@ impl Workspace {
         self.inertia = Inertia::default();
     }
 
-    /// Factorizes the fronts `order[first..]` into `nodes` (one per front, in order);
-    /// leaves `pos` clean even after a failure.
+    /// Factorizes the fronts `order[range]` into this sequence's store (one per front, in
+    /// order); leaves `pos` clean even after a failure.
     fn factor_fronts(
         &mut self,
         sym: &Symbolic,
         values: &[f64],
         u: f64,
-        first: usize,
-        nodes: &mut [NodeFactor],
+        range: Range<usize>,
     ) -> Result<(), LinearSolverError> {
         self.reset(sym.n);
-        let result = nodes
-            .iter_mut()
-            .zip(&sym.order[first..])
-            .try_for_each(|(node, &s)| self.factor_node(sym, values, u, s, node));
+        let result = sym.order[range]
+            .iter()
+            .try_for_each(|&s| self.factor_node(sym, values, u, s));
         if result.is_err() {
             self.pos.fill(usize::MAX);
         }
         result
     }
 
-    /// Records the rows a task's solves touch (its fronts `nodes`, the first at execution
+    /// Records the rows a task's solves touch (its stored fronts, the first at execution
     /// position `first`, with the subtree roots `roots`): those its fronts eliminate, and
     /// those of its subtrees' contribution blocks, which it updates but leaves to the top
     /// (each once, though a row can border several subtrees).
-    fn record_rows(&mut self, nodes: &[NodeFactor], first: usize, roots: &[usize]) {
+    fn record_rows(&mut self, first: usize, roots: &[usize]) {
+        let store = &self.store;
         self.own_rows.clear();
-        self.own_rows
-            .extend(nodes.iter().flat_map(|f| f.rows[..f.ne].iter()));
+        for f in store.fronts() {
+            self.own_rows.extend_from_slice(&f.rows[..f.ne]);
+        }
         self.top_rows.clear();
         for &r in roots {
-            let root = &nodes[r - first];
+            let root = store.front(r - first);
             self.top_rows.extend_from_slice(&root.rows[root.ne..]);
         }
         self.top_rows.sort_unstable();
@@ -1011,62 +1073,82 @@ impl Workspace {
         values: &[f64],
         u: f64,
         s: usize,
-        node: &mut NodeFactor,
     ) -> Result<(), LinearSolverError> {
-        let nfs = self.assemble(sym, values, s, &mut node.rows);
-        let nf = node.rows.len();
-        node.diag.clear();
-        node.off.clear();
+        // The front's rows and pivots are appended to the store (its span is recorded once
+        // the front is eliminated); `assemble` needs `self` too, so the rows are lent out.
+        let mut all_rows = std::mem::take(&mut self.store.rows);
+        let first_row = all_rows.len();
+        let nfs = self.assemble(sym, values, s, &mut all_rows);
+        let rows = &mut all_rows[first_row..];
+        let nf = rows.len();
+        let store = &mut self.store;
+        let first_pivot = store.diag.len();
         let ne = factor_front(
             &mut self.front,
-            &mut node.rows,
+            rows,
             nf,
             nfs,
             u,
             sym.is_root[s],
-            &mut node.diag,
-            &mut node.off,
+            &mut store.diag,
+            &mut store.off,
         );
-        for &g in node.rows.iter() {
+        for &g in rows.iter() {
             self.pos[g] = usize::MAX;
         }
-        let ne = ne?;
-        if sym.is_root[s] && ne < nfs {
-            return Err(LinearSolverError::Singular);
+        let rows = &all_rows[first_row..];
+        let result = ne.and_then(|ne| {
+            if sym.is_root[s] && ne < nfs {
+                return Err(LinearSolverError::Singular);
+            }
+            let (diag, off) = (&store.diag[first_pivot..], &store.off[first_pivot..]);
+            let inertia = block_inertia(diag, off).ok_or(LinearSolverError::Singular)?;
+            self.inertia.positive += inertia.positive;
+            self.inertia.negative += inertia.negative;
+            self.delayed += nfs - ne;
+            update_contribution(&mut self.front, &mut self.work, nf, nfs, diag, off);
+            let first_l = store.l.len();
+            store.l.extend_from_slice(&self.front[..ne * nf]);
+            store.spans.push(FrontSpan {
+                rows: first_row,
+                nf,
+                ne,
+                l: first_l,
+                pivots: first_pivot,
+            });
+            Ok(ne)
+        });
+        if let Ok(ne) = result {
+            if !sym.is_root[s] {
+                self.push_contribution(rows, nfs, ne);
+            }
         }
-        let inertia = block_inertia(&node.diag, &node.off).ok_or(LinearSolverError::Singular)?;
-        self.inertia.positive += inertia.positive;
-        self.inertia.negative += inertia.negative;
-        self.delayed += nfs - ne;
-        update_contribution(&mut self.front, &mut self.work, nf, nfs, node, ne);
-        if !sym.is_root[s] {
-            self.push_contribution(&node.rows, nfs, ne);
-        }
-        node.ne = ne;
-        node.l.clear();
-        node.l.extend_from_slice(&self.front[..ne * nf]);
-        Ok(())
+        self.store.rows = all_rows;
+        result.map(|_| ())
     }
 
-    /// Builds front `s` in `front` (`rows` its global rows; `pos` maps them back) from the
-    /// original entries of its columns and its children's contribution blocks, which it pops
-    /// off the stack. Returns the number of fully summed rows (delayed, then own columns).
+    /// Builds front `s` in `front` (its global rows appended to `all_rows`; `pos` maps them
+    /// back) from the original entries of its columns and its children's contribution
+    /// blocks, which it pops off the stack. Returns the number of fully summed rows
+    /// (delayed, then own columns).
     fn assemble(
         &mut self,
         sym: &Symbolic,
         values: &[f64],
         s: usize,
-        rows: &mut Vec<usize>,
+        all_rows: &mut Vec<usize>,
     ) -> usize {
         let kids = self.stack.len() - sym.n_children[s];
-        rows.clear();
+        let first_row = all_rows.len();
         for cb in &self.stack[kids..] {
-            rows.extend_from_slice(&self.cb_rows[cb.row_start..cb.row_start + cb.n_delayed]);
+            all_rows.extend_from_slice(&self.cb_rows[cb.row_start..cb.row_start + cb.n_delayed]);
         }
         let (b, e) = (sym.sn_begin[s], sym.sn_begin[s + 1]);
-        rows.extend(b..e);
+        all_rows.extend(b..e);
+        let rows = &all_rows[first_row..];
         let nfs = rows.len();
-        rows.extend_from_slice(&sym.sn_rows[sym.sn_row_ptr[s]..sym.sn_row_ptr[s + 1]]);
+        all_rows.extend_from_slice(&sym.sn_rows[sym.sn_row_ptr[s]..sym.sn_row_ptr[s + 1]]);
+        let rows = &all_rows[first_row..];
         let nf = rows.len();
         for (p, &g) in rows.iter().enumerate() {
             self.pos[g] = p;
@@ -1178,15 +1260,16 @@ with_avx2! {
 
 /// The Schur complement of the contribution block: `C -= L₂ D L₂ᵀ` (lower triangle), with
 /// `L₂` the rows below the fully summed ones of the `ne` eliminated columns of the `nf × nf`
-/// `front`, and `D` the front's pivots in `node`.
+/// `front`, and `D` the front's pivots (`diag`, `off`: `ne` of them, see [`FactorStore`]).
 fn update_contribution(
     front: &mut [f64],
     work: &mut Vec<f64>,
     nf: usize,
     nfs: usize,
-    node: &NodeFactor,
-    ne: usize,
+    diag: &[f64],
+    off: &[f64],
 ) {
+    let ne = diag.len();
     let nc = nf - nfs;
     if nc == 0 || ne == 0 {
         return;
@@ -1197,7 +1280,7 @@ fn update_contribution(
     }
     let work = &mut work[..nc * ne];
     let (l_part, c_part) = front.split_at_mut(nfs * nf);
-    for block in pivot_blocks(node) {
+    for block in pivot_blocks(diag, off) {
         match block {
             PivotBlock::Two(k, [d, o, d2]) => {
                 for i in 0..nc {
@@ -1287,22 +1370,15 @@ fn run_tasks<T: Send>(
     }
 }
 
-/// Splits `nodes` into the tasks' slices and the top's.
-fn split_nodes<'a>(
-    sym: &Symbolic,
-    nodes: &'a mut [NodeFactor],
-) -> (Vec<&'a mut [NodeFactor]>, &'a mut [NodeFactor]) {
-    let mut slices = Vec::with_capacity(sym.task_roots.len());
-    let mut rest = nodes;
-    for t in 0..sym.task_roots.len() {
-        let (task, tail) = rest.split_at_mut(sym.task_begin[t + 1] - sym.task_begin[t]);
-        slices.push(task);
-        rest = tail;
-    }
-    (slices, rest)
-}
-
 impl Numeric {
+    /// Every stored front, in execution order (the tasks', then the top's).
+    fn fronts(&self) -> impl Iterator<Item = NodeFactor<'_>> {
+        self.tasks
+            .iter()
+            .chain(std::iter::once(&self.top))
+            .flat_map(|ws| ws.store.fronts())
+    }
+
     /// Factorizes the tasks' subtrees (in parallel if there is a `worker`), then the top;
     /// returns the inertia.
     fn factorize(
@@ -1313,24 +1389,17 @@ impl Numeric {
         worker: Option<&SpinningWorker>,
     ) -> Result<Inertia, LinearSolverError> {
         let n_tasks = sym.task_roots.len();
-        self.nodes.resize_with(sym.order.len(), NodeFactor::default);
         self.tasks.resize_with(n_tasks, Workspace::default);
-        let (task_nodes, top_nodes) = split_nodes(sym, &mut self.nodes);
-        let mut jobs: Vec<(&mut Workspace, &mut [NodeFactor])> =
-            self.tasks.iter_mut().zip(task_nodes).collect();
-        run_tasks(worker, &mut jobs, |t, (ws, nodes)| {
+        run_tasks(worker, &mut self.tasks, |t, ws| {
             let first = sym.task_begin[t];
-            ws.factor_fronts(sym, values, u, first, nodes)?;
-            ws.record_rows(nodes, first, &sym.task_roots[t]);
+            ws.factor_fronts(sym, values, u, first..sym.task_begin[t + 1])?;
+            ws.record_rows(first, &sym.task_roots[t]);
             Ok(())
         })?;
         let top = &mut self.top;
         top.reset(sym.n);
-        let top_begin = sym.task_begin[n_tasks];
         let result = sym.top_plan.iter().try_for_each(|step| match *step {
-            TopStep::Front(p) => {
-                top.factor_node(sym, values, u, sym.order[p], &mut top_nodes[p - top_begin])
-            }
+            TopStep::Front(p) => top.factor_node(sym, values, u, sym.order[p]),
             TopStep::Contribution { task, index } => {
                 top.take_contribution(&self.tasks[task], index);
                 Ok(())
@@ -1356,16 +1425,10 @@ impl Numeric {
         let x = &mut self.x;
         x.clear();
         x.extend(sym.fwd.iter().map(|&old| rhs[old]));
-        let (task_nodes, top_nodes) = split_nodes(sym, &mut self.nodes);
-        let mut jobs: Vec<(&mut Workspace, &[NodeFactor])> = self
-            .tasks
-            .iter_mut()
-            .zip(task_nodes.into_iter().map(|t| &*t))
-            .collect();
         // Forward: each task starts from its own rows of `x` and zeros in the top's rows.
         {
             let x = &*x;
-            let _ = run_tasks(worker, &mut jobs, |_, (ws, nodes)| {
+            let _ = run_tasks(worker, &mut self.tasks, |_, ws| {
                 ws.y.resize(sym.n, 0.0);
                 for &g in &ws.own_rows {
                     ws.y[g] = x[g];
@@ -1373,11 +1436,11 @@ impl Numeric {
                 for &g in &ws.top_rows {
                     ws.y[g] = 0.0;
                 }
-                forward(nodes, &mut ws.y, &mut ws.local);
+                forward(&ws.store, &mut ws.y, &mut ws.local);
                 Ok(())
             });
         }
-        for (ws, _) in &jobs {
+        for ws in &self.tasks {
             for &g in &ws.own_rows {
                 x[g] = ws.y[g];
             }
@@ -1385,20 +1448,21 @@ impl Numeric {
                 x[g] += ws.y[g];
             }
         }
-        forward(top_nodes, x, &mut self.top.local);
-        backward(top_nodes, x, &mut self.top.local);
+        let top = &mut self.top;
+        forward(&top.store, x, &mut top.local);
+        backward(&top.store, x, &mut top.local);
         // Backward: each task reads the top's solved rows and writes only its own.
         {
             let x = &*x;
-            let _ = run_tasks(worker, &mut jobs, |_, (ws, nodes)| {
+            let _ = run_tasks(worker, &mut self.tasks, |_, ws| {
                 for &g in ws.own_rows.iter().chain(&ws.top_rows) {
                     ws.y[g] = x[g];
                 }
-                backward(nodes, &mut ws.y, &mut ws.local);
+                backward(&ws.store, &mut ws.y, &mut ws.local);
                 Ok(())
             });
         }
-        for (ws, _) in &jobs {
+        for ws in &self.tasks {
             for &g in &ws.own_rows {
                 x[g] = ws.y[g];
             }
@@ -1416,14 +1480,15 @@ enum PivotBlock {
     Two(usize, [f64; 3]),
 }
 
-/// The blocks of the front's `D`, in pivot order.
-fn pivot_blocks(node: &NodeFactor) -> impl Iterator<Item = PivotBlock> + '_ {
+/// The blocks of a front's `D` (its diagonal and off-diagonal, see [`FactorStore`]), in
+/// pivot order.
+fn pivot_blocks<'a>(diag: &'a [f64], off: &'a [f64]) -> impl Iterator<Item = PivotBlock> + 'a {
     let mut k = 0;
     std::iter::from_fn(move || {
-        let d = *node.diag.get(k)?;
-        let o = node.off[k];
+        let d = *diag.get(k)?;
+        let o = off[k];
         if o != 0.0 {
-            let block = PivotBlock::Two(k, [d, o, node.diag[k + 1]]);
+            let block = PivotBlock::Two(k, [d, o, diag[k + 1]]);
             k += 2;
             Some(block)
         } else {
@@ -1445,8 +1510,9 @@ fn gather(node: &NodeFactor, x: &[f64], w: &mut Vec<f64>) -> Option<(usize, usiz
 }
 
 /// Forward substitution with `L`, then `D⁻¹`, front by front in the given order.
-fn forward(nodes: &[NodeFactor], x: &mut [f64], w: &mut Vec<f64>) {
-    for node in nodes {
+fn forward(store: &FactorStore, x: &mut [f64], w: &mut Vec<f64>) {
+    for node in store.fronts() {
+        let node = &node;
         let Some((nf, ne)) = gather(node, x, w) else {
             continue;
         };
@@ -1459,7 +1525,7 @@ fn forward(nodes: &[NodeFactor], x: &mut [f64], w: &mut Vec<f64>) {
                 }
             }
         }
-        for block in pivot_blocks(node) {
+        for block in pivot_blocks(node.diag, node.off) {
             match block {
                 PivotBlock::Two(k, [d, o, c]) => {
                     let det = d * c - o * o;
@@ -1477,8 +1543,9 @@ fn forward(nodes: &[NodeFactor], x: &mut [f64], w: &mut Vec<f64>) {
 }
 
 /// Backward substitution with `Lᵀ`, front by front in the reverse of the given order.
-fn backward(nodes: &[NodeFactor], x: &mut [f64], w: &mut Vec<f64>) {
-    for node in nodes.iter().rev() {
+fn backward(store: &FactorStore, x: &mut [f64], w: &mut Vec<f64>) {
+    for node in store.fronts().rev() {
+        let node = &node;
         let Some((nf, ne)) = gather(node, x, w) else {
             continue;
         };
@@ -1599,9 +1666,8 @@ mod tests {
                 solver.solve(&mut x).unwrap();
                 let d: Vec<u64> = solver
                     .numeric
-                    .nodes
-                    .iter()
-                    .flat_map(|f| &f.diag)
+                    .fronts()
+                    .flat_map(|f| f.diag)
                     .map(|v| v.to_bits())
                     .collect();
                 (
@@ -1720,9 +1786,9 @@ mod tests {
                 .fold(0.0f64, |e, (x, t)| e.max((x - t).abs()));
             assert!(error < 1e-8, "error {error:e}");
             let pivots = |mf: &Multifrontal| -> Vec<f64> {
-                let nodes = mf.numeric.nodes.iter();
-                nodes
-                    .flat_map(|f| f.diag.iter().chain(&f.off))
+                mf.numeric
+                    .fronts()
+                    .flat_map(|f| f.diag.iter().chain(f.off))
                     .copied()
                     .collect()
             };
