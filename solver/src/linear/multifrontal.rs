@@ -161,10 +161,12 @@ struct Symbolic {
     /// [`super::SEPARATOR`] for the top's (see [`LinearSolver::row_parts`]).
     row_part: Vec<u8>,
     /// The lower triangle of the permuted matrix by column: rows `a_row[a_ptr[j]..]` and
-    /// the positions of their values in the caller's value array.
+    /// the positions of their values in the caller's value array (32 bits: read at every
+    /// factorization, half the memory traffic of `usize`; [`Symbolic::new`] checks that
+    /// the dimension and the number of entries fit).
     a_ptr: Vec<usize>,
-    a_row: Vec<usize>,
-    a_src: Vec<usize>,
+    a_row: Vec<u32>,
+    a_src: Vec<u32>,
 }
 
 /// One eliminated front, borrowed from a [`FactorStore`]: its rows (permuted global
@@ -642,6 +644,11 @@ impl Symbolic {
         }
         // The permuted lower triangle, by column, with the source positions.
         let nnz = pattern.nnz();
+        if u32::try_from(n.max(nnz)).is_err() {
+            return Err(analysis(format!(
+                "{n} rows and {nnz} entries: the factorization indexes them with 32 bits"
+            )));
+        }
         let mut count = vec![0usize; n + 1];
         let mut entries = Vec::with_capacity(nnz);
         for j in 0..n {
@@ -661,8 +668,9 @@ impl Symbolic {
         let mut a_row = vec![0; nnz];
         let mut a_src = vec![0; nnz];
         for (row, col, k) in entries {
-            a_row[next[col]] = row;
-            a_src[next[col]] = k;
+            // Both below 2³² (checked above).
+            a_row[next[col]] = row as u32;
+            a_src[next[col]] = k as u32;
             next[col] += 1;
         }
         // Every entry must fall inside its supernode's front (checks the conventions above).
@@ -674,6 +682,7 @@ impl Symbolic {
             mark[sn_begin[s]..sn_begin[s + 1]].fill(s);
             for c in sn_begin[s]..sn_begin[s + 1] {
                 for &r in &a_row[a_ptr[c]..a_ptr[c + 1]] {
+                    let r = r as usize;
                     if mark[r] != s {
                         return Err(analysis(format!(
                             "entry ({r}, {c}) outside the structure of supernode {s}"
@@ -1251,7 +1260,7 @@ fn add_original_entries(
         let column = &mut front[pos[c] * nf..];
         let range = sym.a_ptr[c]..sym.a_ptr[c + 1];
         for (&row, &src) in sym.a_row[range.clone()].iter().zip(&sym.a_src[range]) {
-            column[pos[row]] += values[src];
+            column[pos[row as usize]] += values[src as usize];
         }
     }
 }
