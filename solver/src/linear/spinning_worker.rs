@@ -277,28 +277,40 @@ mod tests {
 
     /// A job the worker never takes (here: there is no thread behind it, as if the host never
     /// ran it) is run by `join` itself once its own closure is done, panics included, and the
-    /// worker is ready for the next join.
+    /// worker is ready for the next join. Run on a thread of its own with a time limit: a
+    /// `join` that waited for the worker instead would hang, and the test fails then instead
+    /// of hanging with it.
     #[test]
     fn a_job_the_worker_does_not_take_runs_here() {
-        let worker = SpinningWorker {
-            shared: Arc::new(Shared {
-                state: AtomicU8::new(IDLE),
-                job: UnsafeCell::new(None),
-                panic: UnsafeCell::new(None),
-            }),
-            thread: None,
-            counted: false,
-            busy: Cell::new(false),
-            not_sync: PhantomData,
-        };
-        let here = thread::current().id();
-        let (remote_thread, local_thread) =
-            worker.join(|| thread::current().id(), || thread::current().id());
-        assert_eq!((remote_thread, local_thread), (here, here));
-        let caught = panic::catch_unwind(AssertUnwindSafe(|| {
-            worker.join(|| panic!("remote"), || 1);
-        }));
-        assert!(caught.is_err());
-        assert_eq!(worker.join(|| 2, || 3), (2, 3));
+        let (done, finished) = std::sync::mpsc::channel();
+        thread::spawn(move || {
+            let worker = SpinningWorker {
+                shared: Arc::new(Shared {
+                    state: AtomicU8::new(IDLE),
+                    job: UnsafeCell::new(None),
+                    panic: UnsafeCell::new(None),
+                }),
+                thread: None,
+                counted: false,
+                busy: Cell::new(false),
+                not_sync: PhantomData,
+            };
+            let here = thread::current().id();
+            let (remote_thread, local_thread) =
+                worker.join(|| thread::current().id(), || thread::current().id());
+            let caught = panic::catch_unwind(AssertUnwindSafe(|| {
+                worker.join(|| panic!("remote"), || 1);
+            }));
+            let after = worker.join(|| 2, || 3);
+            let _ = done.send((
+                remote_thread == here && local_thread == here,
+                caught.is_err(),
+                after,
+            ));
+        });
+        let outcome = finished
+            .recv_timeout(Duration::from_secs(20))
+            .expect("join waited for a worker that has no thread instead of running its job");
+        assert_eq!(outcome, (true, true, (2, 3)));
     }
 }
