@@ -28,6 +28,8 @@ pub struct Timing {
     /// Time in the KKT factorization and solves (`NaN` where the solver does not report it,
     /// as IPOPT's adapter).
     pub factorization: f64,
+    /// The part of `factorization` spent in solves with the factors.
+    pub solves: f64,
     /// The paper's objective at the returned point, `-v_cx v_cz` (m^2/s^2), whatever form
     /// ([`crate::config::ObjectiveForm`]) the solver minimized.
     pub objective: f64,
@@ -57,13 +59,15 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Solve `repeat` times with `solve` and keep the medians of the timers.
 fn time(jump: &Jump, repeat: usize, solve: impl Fn() -> Solution) -> Timing {
-    let (mut wall, mut eval, mut fact) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut wall, mut eval, mut fact, mut solves) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut last = None;
     for _ in 0..repeat.max(1) {
         let s = solve();
         wall.push(s.stats.wall_time.as_secs_f64());
         eval.push(s.stats.function_evaluation_time.as_secs_f64());
         fact.push(s.stats.factorization_time.as_secs_f64());
+        solves.push(s.stats.solve_time.as_secs_f64());
         last = Some(s);
     }
     let s = last.expect("at least one repetition");
@@ -75,6 +79,7 @@ fn time(jump: &Jump, repeat: usize, solve: impl Fn() -> Solution) -> Timing {
         wall: median(wall),
         evaluation: median(eval),
         factorization: median(fact),
+        solves: median(solves),
         objective: -s.x[jump.layout.vx] * s.x[jump.layout.vz],
         distance: jump.distance(&s.x),
     }
@@ -169,7 +174,8 @@ pub fn format_rows(rows: &[BenchRow], repeat: usize) -> String {
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "sample setup from the static guess, median of {repeat} solves, best = the fastest of them ({} build)",
+        "sample setup from the static guess, median of {repeat} solves, best = the fastest of them, \
+         fact s = numeric factorization and solves, of which solves s ({} build)",
         if cfg!(debug_assertions) {
             "debug"
         } else {
@@ -178,7 +184,7 @@ pub fn format_rows(rows: &[BenchRow], repeat: usize) -> String {
     );
     let _ = writeln!(
         o,
-        "{:<8} {:<24} {:>5} {:>6} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8}",
+        "{:<8} {:<24} {:>5} {:>6} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8}",
         "model",
         "status",
         "iter",
@@ -188,6 +194,7 @@ pub fn format_rows(rows: &[BenchRow], repeat: usize) -> String {
         "best s",
         "eval s",
         "fact s",
+        "solves s",
         "rest s",
         "D m"
     );
@@ -195,7 +202,7 @@ pub fn format_rows(rows: &[BenchRow], repeat: usize) -> String {
         let s = &r.ours;
         let _ = writeln!(
             o,
-            "{:<8} {:<24} {:>5} {:>6} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>8.4}",
+            "{:<8} {:<24} {:>5} {:>6} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>8.4}",
             r.model,
             s.status,
             s.iterations,
@@ -205,6 +212,7 @@ pub fn format_rows(rows: &[BenchRow], repeat: usize) -> String {
             s.wall_best,
             s.evaluation,
             s.factorization,
+            s.solves,
             s.wall - s.evaluation - s.factorization,
             s.distance
         );

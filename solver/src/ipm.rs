@@ -41,19 +41,33 @@ struct Context<'s> {
     history: Vec<IterationLog>,
     printed_lines: usize,
     factor_time: std::time::Duration,
+    solve_time: std::time::Duration,
     factorizations: usize,
     /// Hessians evaluated beside a first trial point and used in the next iteration.
     hessians_ahead: usize,
 }
 
 impl Context<'_> {
-    /// Adds the KKT time and factorizations of `kkt` since `recorded` to the totals and
+    /// Adds the KKT times and factorizations of `kkt` since `recorded` to the totals and
     /// moves `recorded` up to them.
-    fn charge_kkt(&mut self, kkt: &Kkt, recorded: &mut (std::time::Duration, usize)) {
-        self.factor_time += kkt.factor_time - recorded.0;
-        self.factorizations += kkt.factorizations() - recorded.1;
-        *recorded = (kkt.factor_time, kkt.factorizations());
+    fn charge_kkt(&mut self, kkt: &Kkt, recorded: &mut KktCharged) {
+        self.factor_time += kkt.factor_time - recorded.factor_time;
+        self.solve_time += kkt.solve_time - recorded.solve_time;
+        self.factorizations += kkt.factorizations() - recorded.factorizations;
+        *recorded = KktCharged {
+            factor_time: kkt.factor_time,
+            solve_time: kkt.solve_time,
+            factorizations: kkt.factorizations(),
+        };
     }
+}
+
+/// A [`Kkt`]'s totals already added to the [`Context`]'s.
+#[derive(Default)]
+struct KktCharged {
+    factor_time: std::time::Duration,
+    solve_time: std::time::Duration,
+    factorizations: usize,
 }
 
 enum Mode<'a> {
@@ -527,7 +541,7 @@ fn run(
     // IPOPT's soft restoration phase: in it (`Some(iterations so far)`), the backtracking
     // search is skipped and only the step cut by the fraction to the boundary is tried.
     let mut soft_resto: Option<usize> = None;
-    let mut recorded = (std::time::Duration::ZERO, 0usize);
+    let mut recorded = KktCharged::default();
     let mut free_mode = s.mu_strategy == MuStrategy::Adaptive && !in_resto;
     let mut best_error = f64::INFINITY;
     let mut stalled = 0usize;
@@ -1532,6 +1546,7 @@ pub(crate) fn solve(
         history: Vec::new(),
         printed_lines: 0,
         factor_time: Default::default(),
+        solve_time: Default::default(),
         factorizations: 0,
         hessians_ahead: 0,
     };
@@ -1647,6 +1662,7 @@ fn finish(
             wall_time: ctx.start.elapsed(),
             function_evaluation_time: sp.eval_time.get(),
             factorization_time: ctx.factor_time,
+            solve_time: ctx.solve_time,
             factorizations: ctx.factorizations,
             hessians_ahead: ctx.hessians_ahead,
             primal_infeasibility: primal_inf,

@@ -301,6 +301,7 @@ pub fn solve_with_ipopt(problem: &dyn Problem, settings: &Settings) -> Solution 
             wall_time: start.elapsed(),
             function_evaluation_time: eval_time,
             factorization_time: Duration::ZERO,
+            solve_time: Duration::ZERO,
             // IPOPT does not report its factorizations through this interface.
             factorizations: 0,
             hessians_ahead: 0,

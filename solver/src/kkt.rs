@@ -26,7 +26,10 @@ pub(crate) struct Kkt {
     /// `max |values|` of the assembled matrix, for the refinement's residual ratio.
     values_max: f64,
     solver: Box<dyn LinearSolver>,
+    /// Time in the numeric factorizations and the solves with them.
     pub factor_time: Duration,
+    /// The part of `factor_time` spent in solves (substitution and iterative refinement).
+    pub solve_time: Duration,
     min_refine: usize,
     max_refine: usize,
     residual_ratio_max: f64,
@@ -103,6 +106,7 @@ impl Kkt {
             values_max: 0.0,
             solver,
             factor_time: t.elapsed(),
+            solve_time: Duration::ZERO,
             min_refine: settings.min_refinement_steps,
             max_refine: settings.max_refinement_steps,
             residual_ratio_max: settings.residual_ratio_max,
@@ -199,6 +203,7 @@ impl Kkt {
     /// that the inertia correction decides again.
     pub fn solve(&mut self, rhs: &[f64], sol: &mut [f64]) -> Result<f64, LinearSolverError> {
         let t = Instant::now();
+        let mut refactorization = Duration::ZERO;
         let mut result = self.solve_refined(rhs, sol);
         let inaccurate = match result {
             Ok(ratio) => ratio > self.residual_ratio_max,
@@ -209,7 +214,10 @@ impl Kkt {
             self.quality_increases += 1;
             self.factorizations += 1;
             let before = self.inertia;
-            result = match self.solver.factorize(&self.values) {
+            let tf = Instant::now();
+            let refactorized = self.solver.factorize(&self.values);
+            refactorization = tf.elapsed();
+            result = match refactorized {
                 Ok(inertia) if Some(inertia) == before => self.solve_refined(rhs, sol),
                 Ok(_) => Err(LinearSolverError::Singular),
                 Err(e) => Err(e),
@@ -217,6 +225,7 @@ impl Kkt {
             self.inertia = result.as_ref().ok().and(before);
         }
         self.factor_time += t.elapsed();
+        self.solve_time += t.elapsed() - refactorization;
         result
     }
 

@@ -91,6 +91,9 @@ pub struct Statistics {
     pub function_evaluation_time: Duration,
     /// Time spent in the numeric factorization and solves of the KKT system.
     pub factorization_time: Duration,
+    /// The part of `factorization_time` spent in solves with the factors (forward and
+    /// backward substitution, iterative refinement with its residuals).
+    pub solve_time: Duration,
     /// Numeric factorizations of the KKT matrix (more than one per iteration when the
     /// inertia correction retries with larger δ_w, δ_c).
     pub factorizations: usize,

@@ -34,6 +34,10 @@ fn check(steps: usize) {
     assert!(st.factorization_time > std::time::Duration::ZERO);
     assert!(st.function_evaluation_time > std::time::Duration::ZERO);
     assert!(st.factorization_time + st.function_evaluation_time <= st.wall_time);
+    // Solves with the factors are part of the factorization time, and there is at least
+    // one per iteration.
+    assert!(st.solve_time > std::time::Duration::ZERO);
+    assert!(st.solve_time < st.factorization_time);
     assert_eq!(sol.history.len(), st.iterations + 1);
     assert_eq!(p.num_variables(), 3 * (steps + 1));
 }
