@@ -146,10 +146,69 @@ pub fn measure(
 }
 
 /// Run the benchmark and format its table, headed by the machine it ran on (timings differ
-/// between machines by factors, so a figure is only worth its machine).
+/// between machines by factors, so a figure is only worth its machine) and followed by the
+/// host check before and after it (how undisturbed the core was).
 pub fn run(base: &RunConfig, repeat: usize, vs_ipopt: bool) -> Result<String, JumpError> {
+    let before = host_check();
     let rows = measure(base, repeat, vs_ipopt)?;
-    Ok(format!("{}\n{}", machine(), format_rows(&rows, repeat)))
+    let after = host_check();
+    Ok(format!(
+        "{}\n{}\nhost check before the solves: {before}\nhost check after the solves:  {after}\n",
+        machine(),
+        format_rows(&rows, repeat)
+    ))
+}
+
+/// Timings of a fixed arithmetic load: the best and the median of [`HOST_CHECK_RUNS`] runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HostCheck {
+    pub best_ms: f64,
+    pub median_ms: f64,
+}
+
+/// Runs of the host check's load.
+pub const HOST_CHECK_RUNS: usize = 40;
+
+/// Times a throughput-bound load that lives in a 256 KB second-level cache (eighty
+/// vectorizable multiply-add sweeps over 32 768 `f64`, about a millisecond),
+/// [`HOST_CHECK_RUNS`] times. On a shared virtual machine such a load slows down when the
+/// host runs something else on the same physical core (a latency-bound loop hardly does).
+/// Measured on the 2026-12-17 machine (`spinejump bench --repeat 3`, five runs): 0.44 ms at
+/// best in some runs and 0.89–1.06 ms in others, each steady over its 40 repetitions, so the
+/// host's other load comes and goes in phases longer than a solve, and the same binary's
+/// benchmark figures move with it; the factorization's dense kernels are loads of this kind.
+/// Printed before and after the solves, it says which phase a benchmark ran in.
+pub fn host_check() -> HostCheck {
+    let mut data = vec![1.0f64; 32 * 1024];
+    let mut times: Vec<f64> = (0..HOST_CHECK_RUNS)
+        .map(|_| {
+            let t = std::time::Instant::now();
+            for _ in 0..80 {
+                for v in data.iter_mut() {
+                    *v = *v * 0.999 + 0.001;
+                }
+            }
+            std::hint::black_box(&data);
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    HostCheck {
+        best_ms: times[0],
+        median_ms: times[times.len() / 2],
+    }
+}
+
+impl std::fmt::Display for HostCheck {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "a 256 KB multiply-add load took {:.3} ms at best, median {:.3} ms ({:.2} x the best)",
+            self.best_ms,
+            self.median_ms,
+            self.median_ms / self.best_ms
+        )
+    }
 }
 
 /// `machine: <CPU model>, <n> logical CPUs` (the model from `/proc/cpuinfo` where there is

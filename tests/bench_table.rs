@@ -71,3 +71,18 @@ fn the_machine_line_names_the_cpu_count() {
     assert!(line.starts_with("machine: "), "{line}");
     assert!(line.ends_with(&format!(", {n} logical CPUs")), "{line}");
 }
+
+/// The host check times a real load: positive times, the median not below the best, and its
+/// line says what it measured.
+#[test]
+fn the_host_check_times_its_load() {
+    let c = spinejump::bench::host_check();
+    assert!(c.best_ms > 0.0 && c.best_ms.is_finite(), "{c:?}");
+    assert!(c.median_ms >= c.best_ms, "{c:?}");
+    let line = c.to_string();
+    assert!(
+        line.starts_with("a 256 KB multiply-add load took "),
+        "{line}"
+    );
+    assert!(line.contains("x the best"), "{line}");
+}
