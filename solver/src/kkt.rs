@@ -224,8 +224,9 @@ impl Kkt {
             };
             self.inertia = result.as_ref().ok().and(before);
         }
-        self.factor_time += t.elapsed();
-        self.solve_time += t.elapsed() - refactorization;
+        let elapsed = t.elapsed();
+        self.factor_time += elapsed;
+        self.solve_time += elapsed - refactorization;
         result
     }
 
