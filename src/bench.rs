@@ -173,7 +173,7 @@ pub const HOST_CHECK_RUNS: usize = 40;
 /// vectorizable multiply-add sweeps over 32 768 `f64`, about a millisecond),
 /// [`HOST_CHECK_RUNS`] times. On a shared virtual machine such a load slows down when the
 /// host runs something else on the same physical core (a latency-bound loop hardly does).
-/// Measured on the 2026-12-17 machine (`spinejump bench`, eleven runs): 0.43–0.45 ms at
+/// Measured on the 2026-12-17 machine (`spinejump bench`, thirteen runs): 0.43–0.45 ms at
 /// best in some runs and 0.84–1.09 ms in others, each steady over its 40 repetitions, so the
 /// host's other load comes and goes in phases longer than a solve, and the same binary's
 /// benchmark figures move with it; the factorization's dense kernels are loads of this kind.
