@@ -25,10 +25,10 @@ pub struct Timing {
     pub wall_best: f64,
     /// Time in the NLP's callbacks.
     pub evaluation: f64,
-    /// Time in the KKT factorization and solves (`NaN` where the solver does not report it,
-    /// as IPOPT's adapter).
+    /// Time in the KKT factorization and solves (0 where the solver does not report it, as
+    /// IPOPT's adapter; its rows do not print it).
     pub factorization: f64,
-    /// The part of `factorization` spent in solves with the factors.
+    /// The part of `factorization` spent in solves with the factors (0 likewise).
     pub solves: f64,
     /// The paper's objective at the returned point, `-v_cx v_cz` (m^2/s^2), whatever form
     /// ([`crate::config::ObjectiveForm`]) the solver minimized.

@@ -2,8 +2,10 @@
 //! README) as the default solver kind does (the multifrontal LDLᵀ on the Ruiz-equilibrated
 //! matrix) at several pivot thresholds, and prints for each threshold the inertia, the
 //! delayed pivots, the time per factorization (equilibration included; the median and the
-//! best of blocks of ten) and the accuracy of one unrefined solve; before that, the time of the equilibration alone. First it counts the primal rows whose equilibrated diagonal is weak
-//! (`|a_ii| ≤ 0.01 max_j |a_ij|`), the rows a threshold of 0.01 cannot take as 1×1 pivots.
+//! best of blocks of ten) and the accuracy of one unrefined solve; before that, the time of
+//! the equilibration alone. First it counts the primal rows whose equilibrated diagonal is
+//! weak (`|a_ii| ≤ 0.01 max_j |a_ij|`), the rows a threshold of 0.01 cannot take as 1×1
+//! pivots.
 //!
 //! `cargo run --release -p solver --example kkt_thresholds -- FILE [REPEATS]`
 
