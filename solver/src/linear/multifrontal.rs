@@ -27,6 +27,8 @@
 //! value make the factorization report [`LinearSolverError::Singular`].
 
 use std::ops::Range;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Mutex, MutexGuard, PoisonError};
 
 use faer::linalg::matmul::triangular::{matmul as tri_matmul, BlockStructure};
 use faer::perm::PermRef;
@@ -146,15 +148,15 @@ struct Symbolic {
     n_children: Vec<usize>,
     /// Whether a supernode is a root of the assembly tree.
     is_root: Vec<bool>,
-    /// The supernodes in execution order, by which [`Numeric::nodes`] is indexed: the
-    /// subtrees of parallel task 0, then of task 1, ... (each task's subtrees in postorder),
-    /// then the sequential top of the tree in postorder.
+    /// The supernodes in execution order: the subtrees of parallel task 0, then of task 1,
+    /// ... (each task's subtrees in postorder), then the sequential top of the tree in
+    /// postorder.
     order: Vec<usize>,
-    /// Task `t` owns the execution positions `task_begin[t]..task_begin[t + 1]`; the top
-    /// starts at `task_begin[n_tasks]`.
-    task_begin: Vec<usize>,
-    /// Execution positions of the roots of each task's subtrees.
-    task_roots: Vec<Vec<usize>>,
+    /// The execution positions of each subtree (task 0's first, in order).
+    subtrees: Vec<Range<usize>>,
+    /// The subtrees (indices of `subtrees`) of each parallel task; empty when the tree is
+    /// not cut.
+    task_subtrees: Vec<Range<usize>>,
     /// The sequential top, in postorder of the whole tree.
     top_plan: Vec<TopStep>,
     /// Per row (caller's numbering): the task whose fronts eliminate it, or
@@ -230,12 +232,6 @@ impl FactorStore {
         self.off.clear();
     }
 
-    /// The `i`-th front stored.
-    #[inline]
-    fn front(&self, i: usize) -> NodeFactor<'_> {
-        self.view(self.spans[i])
-    }
-
     #[inline]
     fn view(&self, f: FrontSpan) -> NodeFactor<'_> {
         NodeFactor {
@@ -264,42 +260,74 @@ struct Contribution {
     n_delayed: usize,
 }
 
-/// The scratch space of one sequence of fronts: a parallel task, or the sequential top.
+/// One thread's scratch space for eliminating fronts.
 #[derive(Default)]
-struct Workspace {
-    /// The factors of this sequence's fronts.
-    store: FactorStore,
+struct FrontScratch {
+    /// The current front, dense and column-major.
     front: Vec<f64>,
+    /// `L₂ D` of the contribution block's update.
     work: Vec<f64>,
-    /// Local position of a global index in the current front (`usize::MAX` if absent).
+    /// Local position of a global index in the current front (`usize::MAX` if absent, as
+    /// between fronts).
     pos: Vec<usize>,
+    /// Positions in the current front of a child's contribution rows.
+    child_pos: Vec<usize>,
+}
+
+/// The factors of one sequence of fronts — a subtree, or the sequential top — and its
+/// stack of contribution blocks waiting for their parents.
+#[derive(Default)]
+struct Sequence {
+    store: FactorStore,
     stack: Vec<Contribution>,
     cb_rows: Vec<usize>,
     cb_values: Vec<f64>,
-    /// Positions in the current front of a child's contribution rows.
-    child_pos: Vec<usize>,
     /// Pivots this sequence delayed in the last factorization.
     delayed: usize,
     /// Inertia of the pivots this sequence eliminated in the last factorization.
     inertia: Inertia,
-    /// A task's own copy of the solution vector during a solve (only the rows it touches).
+}
+
+/// A parallel task's share of a solve.
+#[derive(Default)]
+struct TaskSolve {
+    /// The task's own copy of the solution vector (only the rows it touches are used).
     y: Vec<f64>,
-    /// The rows a task's fronts eliminate, and the top's rows they update (see
-    /// [`Workspace::record_rows`]).
+    /// The rows the task's fronts eliminate, and the top's rows they update (see
+    /// [`TaskSolve::record_rows`]).
     own_rows: Vec<usize>,
     top_rows: Vec<usize>,
+    /// A front's entries of `y`.
     local: Vec<f64>,
 }
 
 #[derive(Default)]
 struct Numeric {
-    /// The top's workspace and fronts (the tasks' fronts come first in the execution order
-    /// of [`Symbolic::order`]).
-    top: Workspace,
-    tasks: Vec<Workspace>,
+    /// The top's fronts (the subtrees' come first in the execution order of
+    /// [`Symbolic::order`]).
+    top: Sequence,
+    /// The scratch of this thread (which also factorizes the top) and of the worker.
+    scratch: [FrontScratch; 2],
+    /// The subtrees' factors, each claimed by one thread during a factorization (see
+    /// [`factor_subtrees`]); the locks are taken once per subtree and factorization.
+    subtrees: Vec<Mutex<Sequence>>,
+    tasks: Vec<TaskSolve>,
     x: Vec<f64>,
+    /// A front's entries of `x` in the top's solve.
+    local: Vec<f64>,
     /// Pivots delayed at least once in the last factorization (a diagnostic).
     delayed: usize,
+}
+
+/// A subtree's factors through `&mut` access, which needs no locking (poisoning is
+/// irrelevant here: a factorization that panicked is redone from scratch).
+fn unlocked(cell: &mut Mutex<Sequence>) -> &mut Sequence {
+    cell.get_mut().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// A subtree's factors under its lock.
+fn locked(cell: &Mutex<Sequence>) -> MutexGuard<'_, Sequence> {
+    cell.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
 impl Multifrontal {
@@ -345,8 +373,8 @@ impl Multifrontal {
 
     /// Size (rows) of the largest front of the last factorization and the number of fronts.
     pub fn largest_front(&self) -> (usize, usize) {
-        let max = self.numeric.fronts().map(|f| f.rows.len()).max();
-        (max.unwrap_or(0), self.numeric.fronts().count())
+        self.numeric
+            .fold_fronts((0, 0), |(max, count), f| (max.max(f.rows.len()), count + 1))
     }
 
     /// The pivot threshold the next factorization uses.
@@ -357,16 +385,15 @@ impl Multifrontal {
     /// Number of subtree tasks the assembly tree is cut into (0 when it is not cut, or before
     /// the symbolic analysis), and whether a second thread runs them.
     pub fn subtree_tasks(&self) -> (usize, bool) {
-        let tasks = self.symbolic.as_ref().map_or(0, |s| s.task_roots.len());
+        let tasks = self.symbolic.as_ref().map_or(0, |s| s.task_subtrees.len());
         (tasks, self.worker.is_some())
     }
 
     /// Number of 2×2 pivots in the last factorization.
     pub fn two_by_two_pivots(&self) -> usize {
-        self.numeric
-            .fronts()
-            .map(|f| f.off.iter().filter(|v| **v != 0.0).count())
-            .sum()
+        self.numeric.fold_fronts(0, |pairs, f| {
+            pairs + f.off.iter().filter(|v| **v != 0.0).count()
+        })
     }
 }
 
@@ -425,7 +452,7 @@ impl LinearSolver for Multifrontal {
         if values.iter().any(|v| !v.is_finite()) {
             return Err(LinearSolverError::Singular);
         }
-        if self.params.parallel_subtrees && sym.task_roots.len() == 2 && !self.worker_tried {
+        if self.params.parallel_subtrees && sym.task_subtrees.len() == 2 && !self.worker_tried {
             self.worker_tried = true;
             // Inside a rayon job of a pool with several threads (a sweep, multi-start) the
             // cores are already busy; a one-thread pool (`sweep --jobs 1`) leaves them idle.
@@ -466,7 +493,7 @@ impl LinearSolver for Multifrontal {
 
     fn row_parts(&self) -> Option<&[u8]> {
         let sym = self.symbolic.as_ref()?;
-        (sym.task_roots.len() == 2).then_some(sym.row_part.as_slice())
+        (sym.task_subtrees.len() == 2).then_some(sym.row_part.as_slice())
     }
 
     fn increase_quality(&mut self) -> bool {
@@ -635,7 +662,7 @@ impl Symbolic {
             PARALLEL_TASKS,
         );
         let mut row_part = vec![super::SEPARATOR; n];
-        for t in 0..schedule.task_roots.len().min(2) {
+        for t in 0..schedule.task_subtrees.len().min(2) {
             for &s in &schedule.order[schedule.task_begin[t]..schedule.task_begin[t + 1]] {
                 for c in sn_begin[s]..sn_begin[s + 1] {
                     row_part[fwd[c]] = t as u8;
@@ -701,8 +728,8 @@ impl Symbolic {
             n_children,
             is_root,
             order: schedule.order,
-            task_begin: schedule.task_begin,
-            task_roots: schedule.task_roots,
+            subtrees: schedule.subtrees,
+            task_subtrees: schedule.task_subtrees,
             top_plan: schedule.top_plan,
             row_part,
             a_ptr,
@@ -1016,15 +1043,43 @@ with_avx2! {
     }
 }
 
-impl Workspace {
-    /// Empties the contribution stack and the stored factors; `pos` is kept all
-    /// `usize::MAX` between fronts.
-    fn reset(&mut self, n: usize) {
-        self.store.clear();
+impl FrontScratch {
+    /// Sizes `pos` for an `n`-row matrix (all `usize::MAX`, as it stays between fronts).
+    fn prepare(&mut self, n: usize) {
         if self.pos.len() != n {
             self.pos.clear();
             self.pos.resize(n, usize::MAX);
         }
+    }
+}
+
+impl TaskSolve {
+    /// Records the rows the task's solves touch, from the factors of its `subtrees` (in the
+    /// task's order): those their fronts eliminate, and those of the subtrees' contribution
+    /// blocks (the rows of each subtree's last front, its root, below the pivots), which
+    /// the task updates but leaves to the top — each once, though a row can border several
+    /// subtrees.
+    fn record_rows<'a>(&mut self, subtrees: impl Iterator<Item = &'a Sequence>) {
+        self.own_rows.clear();
+        self.top_rows.clear();
+        for sequence in subtrees {
+            let store = &sequence.store;
+            for f in store.fronts() {
+                self.own_rows.extend_from_slice(&f.rows[..f.ne]);
+            }
+            if let Some(root) = store.fronts().next_back() {
+                self.top_rows.extend_from_slice(&root.rows[root.ne..]);
+            }
+        }
+        self.top_rows.sort_unstable();
+        self.top_rows.dedup();
+    }
+}
+
+impl Sequence {
+    /// Empties the contribution stack and the stored factors.
+    fn reset(&mut self) {
+        self.store.clear();
         self.stack.clear();
         self.cb_rows.clear();
         self.cb_values.clear();
@@ -1033,46 +1088,31 @@ impl Workspace {
     }
 
     /// Factorizes the fronts `order[range]` into this sequence's store (one per front, in
-    /// order); leaves `pos` clean even after a failure.
+    /// order) with `scratch` (prepared for the matrix); leaves `scratch.pos` clean even
+    /// after a failure.
     fn factor_fronts(
         &mut self,
+        scratch: &mut FrontScratch,
         sym: &Symbolic,
         values: &[f64],
         u: f64,
         range: Range<usize>,
     ) -> Result<(), LinearSolverError> {
-        self.reset(sym.n);
+        self.reset();
         let result = sym.order[range]
             .iter()
-            .try_for_each(|&s| self.factor_node(sym, values, u, s));
+            .try_for_each(|&s| self.factor_node(scratch, sym, values, u, s));
         if result.is_err() {
-            self.pos.fill(usize::MAX);
+            scratch.pos.fill(usize::MAX);
         }
         result
     }
 
-    /// Records the rows a task's solves touch (its stored fronts, the first at execution
-    /// position `first`, with the subtree roots `roots`): those its fronts eliminate, and
-    /// those of its subtrees' contribution blocks, which it updates but leaves to the top
-    /// (each once, though a row can border several subtrees).
-    fn record_rows(&mut self, first: usize, roots: &[usize]) {
-        let store = &self.store;
-        self.own_rows.clear();
-        for f in store.fronts() {
-            self.own_rows.extend_from_slice(&f.rows[..f.ne]);
-        }
-        self.top_rows.clear();
-        for &r in roots {
-            let root = store.front(r - first);
-            self.top_rows.extend_from_slice(&root.rows[root.ne..]);
-        }
-        self.top_rows.sort_unstable();
-        self.top_rows.dedup();
-    }
-
-    /// Pushes a copy of the `index`-th contribution block on `other`'s stack onto this one.
-    fn take_contribution(&mut self, other: &Workspace, index: usize) {
-        let cb = other.stack[index];
+    /// Pushes a copy of the contribution block `other` (a factorized subtree) left for its
+    /// root's parent onto this sequence's stack.
+    fn take_contribution(&mut self, other: &Sequence) {
+        debug_assert_eq!(other.stack.len(), 1);
+        let cb = other.stack[0];
         let values = cb.m * (cb.m + 1) / 2;
         self.stack.push(Contribution {
             row_start: self.cb_rows.len(),
@@ -1089,6 +1129,7 @@ impl Workspace {
     /// top `n_children[s]` of the stack, and its own is pushed there (unless it is a root).
     fn factor_node(
         &mut self,
+        scratch: &mut FrontScratch,
         sym: &Symbolic,
         values: &[f64],
         u: f64,
@@ -1098,13 +1139,13 @@ impl Workspace {
         // the front is eliminated); `assemble` needs `self` too, so the rows are lent out.
         let mut all_rows = std::mem::take(&mut self.store.rows);
         let first_row = all_rows.len();
-        let nfs = self.assemble(sym, values, s, &mut all_rows);
+        let nfs = self.assemble(scratch, sym, values, s, &mut all_rows);
         let rows = &mut all_rows[first_row..];
         let nf = rows.len();
         let store = &mut self.store;
         let first_pivot = store.diag.len();
         let ne = factor_front(
-            &mut self.front,
+            &mut scratch.front,
             rows,
             nf,
             nfs,
@@ -1114,7 +1155,7 @@ impl Workspace {
             &mut store.off,
         );
         for &g in rows.iter() {
-            self.pos[g] = usize::MAX;
+            scratch.pos[g] = usize::MAX;
         }
         let rows = &all_rows[first_row..];
         let result = ne.and_then(|ne| {
@@ -1126,12 +1167,12 @@ impl Workspace {
             self.inertia.positive += inertia.positive;
             self.inertia.negative += inertia.negative;
             self.delayed += nfs - ne;
-            update_contribution(&mut self.front, &mut self.work, nf, nfs, diag, off);
+            update_contribution(&mut scratch.front, &mut scratch.work, nf, nfs, diag, off);
             let first_l = store.l.len();
             for k in 0..ne {
                 store
                     .l
-                    .extend_from_slice(&self.front[k * nf + k + 1..(k + 1) * nf]);
+                    .extend_from_slice(&scratch.front[k * nf + k + 1..(k + 1) * nf]);
             }
             store.spans.push(FrontSpan {
                 rows: first_row,
@@ -1144,7 +1185,7 @@ impl Workspace {
         });
         if let Ok(ne) = result {
             if !sym.is_root[s] {
-                self.push_contribution(rows, nfs, ne);
+                self.push_contribution(&scratch.front, rows, nfs, ne);
             }
         }
         self.store.rows = all_rows;
@@ -1157,6 +1198,7 @@ impl Workspace {
     /// (delayed, then own columns).
     fn assemble(
         &mut self,
+        scratch: &mut FrontScratch,
         sym: &Symbolic,
         values: &[f64],
         s: usize,
@@ -1174,12 +1216,17 @@ impl Workspace {
         all_rows.extend_from_slice(&sym.sn_rows[sym.sn_row_ptr[s]..sym.sn_row_ptr[s + 1]]);
         let rows = &all_rows[first_row..];
         let nf = rows.len();
+        let FrontScratch {
+            front,
+            pos,
+            child_pos,
+            ..
+        } = scratch;
         for (p, &g) in rows.iter().enumerate() {
-            self.pos[g] = p;
+            pos[g] = p;
         }
         // Only the lower triangle is assembled (the fully summed block's upper part is
         // mirrored below, the rest of the upper triangle is never read): zero just that.
-        let front = &mut self.front;
         if front.len() < nf * nf {
             front.resize(nf * nf, 0.0);
         }
@@ -1190,22 +1237,21 @@ impl Workspace {
                 front[c * nf + c..(c + 1) * nf].fill(0.0);
             }
         }
-        add_original_entries(front, nf, &self.pos, sym, b..e, values);
+        add_original_entries(front, nf, pos, sym, b..e, values);
         // Extend-add of the children's contribution blocks into the lower triangle.
         // A child's rows map to increasing positions of the parent (its delayed pivots into
         // the parent's delayed block in order, the rest ascending like the parent's rows), so
         // its packed lower triangle lands in the parent's lower triangle column by column.
         for cb in &self.stack[kids..] {
             let m = cb.m;
-            let local = &mut self.child_pos;
-            local.clear();
-            local.extend(
+            child_pos.clear();
+            child_pos.extend(
                 self.cb_rows[cb.row_start..cb.row_start + m]
                     .iter()
-                    .map(|&g| self.pos[g]),
+                    .map(|&g| pos[g]),
             );
-            debug_assert!(local.windows(2).all(|w| w[0] < w[1]));
-            extend_add(front, nf, local, &self.cb_values[cb.value_start..]);
+            debug_assert!(child_pos.windows(2).all(|w| w[0] < w[1]));
+            extend_add(front, nf, child_pos, &self.cb_values[cb.value_start..]);
         }
         // The children's blocks are consumed: pop them (they are on top of the stack).
         if let Some(first) = self.stack.get(kids).copied() {
@@ -1224,7 +1270,7 @@ impl Workspace {
 
     /// Pushes the front's contribution block for its parent: the rows `rows[ne..]` (the
     /// delayed pivots first) and the lower triangle of `front` below the pivots.
-    fn push_contribution(&mut self, rows: &[usize], nfs: usize, ne: usize) {
+    fn push_contribution(&mut self, front: &[f64], rows: &[usize], nfs: usize, ne: usize) {
         let nf = rows.len();
         let m = nf - ne;
         self.stack.push(Contribution {
@@ -1238,7 +1284,7 @@ impl Workspace {
         // call per column, as `extend_from_slice` makes, cost more than the copy).
         self.cb_values.reserve(m * (m + 1) / 2);
         for q in 0..m {
-            let src = &self.front[(ne + q) * nf + ne + q..(ne + q + 1) * nf];
+            let src = &front[(ne + q) * nf + ne + q..(ne + q + 1) * nf];
             self.cb_values.extend(src.iter().copied());
         }
     }
@@ -1394,16 +1440,81 @@ fn run_tasks<T: Send>(
     }
 }
 
-impl Numeric {
-    /// Every stored front, in execution order (the tasks', then the top's).
-    fn fronts(&self) -> impl Iterator<Item = NodeFactor<'_>> {
-        self.tasks
+/// Factorizes every subtree with `job(scratch, factors, index)`, on this thread and, if
+/// there is one, the `worker`. This thread takes the subtrees from the first on, the worker
+/// from the last back, until they meet: while both run as fast, each factorizes its own
+/// task's subtrees (task 0's come first), and when the host slows one of them down (on the
+/// 2-vCPU machine here the worker's half took 20–40 % longer than this thread's in most
+/// solves) the other takes over the rest of its subtrees. Which thread factorizes a subtree
+/// never changes its arithmetic. Returns the failure of the first failed subtree this
+/// thread took, else of the worker's; after a failure no new subtree is begun.
+fn factor_subtrees(
+    worker: Option<&SpinningWorker>,
+    scratch: &mut [FrontScratch; 2],
+    subtrees: &[Mutex<Sequence>],
+    job: impl Fn(&mut FrontScratch, &mut Sequence, usize) -> Result<(), LinearSolverError> + Sync,
+) -> Result<(), LinearSolverError> {
+    let [mine, theirs] = scratch;
+    let Some(worker) = worker else {
+        return subtrees
             .iter()
-            .chain(std::iter::once(&self.top))
-            .flat_map(|ws| ws.store.fronts())
+            .enumerate()
+            .try_for_each(|(i, cell)| job(mine, &mut locked(cell), i));
+    };
+    // The subtrees not yet taken, `next..end`, as `next << 32 | end` in one word, so that
+    // one compare-and-swap takes one (subtree indices fit: the analysis checks that the
+    // matrix's dimension does).
+    let open = AtomicU64::new(subtrees.len() as u64);
+    let failed = AtomicBool::new(false);
+    let take = |from_front: bool| -> Option<usize> {
+        let mut current = open.load(Ordering::Acquire);
+        loop {
+            let (next, end) = (current >> 32, current & u64::from(u32::MAX));
+            if next >= end || failed.load(Ordering::Acquire) {
+                return None;
+            }
+            let (claimed, taken) = if from_front {
+                (current + (1 << 32), next)
+            } else {
+                (current - 1, end - 1)
+            };
+            match open.compare_exchange_weak(current, claimed, Ordering::AcqRel, Ordering::Acquire)
+            {
+                Ok(_) => return Some(taken as usize),
+                Err(actual) => current = actual,
+            }
+        }
+    };
+    let run = |scratch: &mut FrontScratch, from_front: bool| {
+        while let Some(i) = take(from_front) {
+            if let Err(e) = job(scratch, &mut locked(&subtrees[i]), i) {
+                failed.store(true, Ordering::Release);
+                return Err(e);
+            }
+        }
+        Ok(())
+    };
+    let (theirs_result, mine_result) = worker.join(|| run(theirs, false), || run(mine, true));
+    mine_result.and(theirs_result)
+}
+
+impl Numeric {
+    /// `f` folded over every stored front, in execution order (the subtrees', then the
+    /// top's).
+    fn fold_fronts<T>(&self, init: T, mut f: impl FnMut(T, NodeFactor<'_>) -> T) -> T {
+        let mut acc = init;
+        for cell in &self.subtrees {
+            for front in locked(cell).store.fronts() {
+                acc = f(acc, front);
+            }
+        }
+        for front in self.top.store.fronts() {
+            acc = f(acc, front);
+        }
+        acc
     }
 
-    /// Factorizes the tasks' subtrees (in parallel if there is a `worker`), then the top;
+    /// Factorizes the subtrees (on two threads if there is a `worker`), then the top;
     /// returns the inertia.
     fn factorize(
         &mut self,
@@ -1412,32 +1523,49 @@ impl Numeric {
         u: f64,
         worker: Option<&SpinningWorker>,
     ) -> Result<Inertia, LinearSolverError> {
-        let n_tasks = sym.task_roots.len();
-        self.tasks.resize_with(n_tasks, Workspace::default);
-        run_tasks(worker, &mut self.tasks, |t, ws| {
-            let first = sym.task_begin[t];
-            ws.factor_fronts(sym, values, u, first..sym.task_begin[t + 1])?;
-            ws.record_rows(first, &sym.task_roots[t]);
-            Ok(())
-        })?;
+        self.tasks
+            .resize_with(sym.task_subtrees.len(), TaskSolve::default);
+        self.subtrees
+            .resize_with(sym.subtrees.len(), Mutex::default);
+        for scratch in &mut self.scratch {
+            scratch.prepare(sym.n);
+        }
+        factor_subtrees(
+            worker,
+            &mut self.scratch,
+            &self.subtrees,
+            |scratch, factors, i| {
+                factors.factor_fronts(scratch, sym, values, u, sym.subtrees[i].clone())
+            },
+        )?;
+        for (task, range) in self.tasks.iter_mut().zip(&sym.task_subtrees) {
+            task.record_rows(
+                self.subtrees[range.clone()]
+                    .iter_mut()
+                    .map(|c| &*unlocked(c)),
+            );
+        }
         let top = &mut self.top;
-        top.reset(sym.n);
+        let scratch = &mut self.scratch[0];
+        top.reset();
         let result = sym.top_plan.iter().try_for_each(|step| match *step {
-            TopStep::Front(p) => top.factor_node(sym, values, u, sym.order[p]),
-            TopStep::Contribution { task, index } => {
-                top.take_contribution(&self.tasks[task], index);
+            TopStep::Front(p) => top.factor_node(scratch, sym, values, u, sym.order[p]),
+            TopStep::Contribution { subtree } => {
+                top.take_contribution(unlocked(&mut self.subtrees[subtree]));
                 Ok(())
             }
         });
         if result.is_err() {
-            top.pos.fill(usize::MAX);
+            scratch.pos.fill(usize::MAX);
         }
         result?;
-        self.delayed = top.delayed + self.tasks.iter().map(|w| w.delayed).sum::<usize>();
         let mut inertia = top.inertia;
-        for ws in &self.tasks {
-            inertia.positive += ws.inertia.positive;
-            inertia.negative += ws.inertia.negative;
+        self.delayed = top.delayed;
+        for cell in &mut self.subtrees {
+            let factors = unlocked(cell);
+            inertia.positive += factors.inertia.positive;
+            inertia.negative += factors.inertia.negative;
+            self.delayed += factors.delayed;
         }
         Ok(inertia)
     }
@@ -1449,10 +1577,11 @@ impl Numeric {
         let x = &mut self.x;
         x.clear();
         x.extend(sym.fwd.iter().map(|&old| rhs[old]));
+        let subtrees: Vec<&Sequence> = self.subtrees.iter_mut().map(|c| &*unlocked(c)).collect();
         // Forward: each task starts from its own rows of `x` and zeros in the top's rows.
         {
             let x = &*x;
-            let _ = run_tasks(worker, &mut self.tasks, |_, ws| {
+            let _ = run_tasks(worker, &mut self.tasks, |t, ws| {
                 ws.y.resize(sym.n, 0.0);
                 for &g in &ws.own_rows {
                     ws.y[g] = x[g];
@@ -1460,7 +1589,9 @@ impl Numeric {
                 for &g in &ws.top_rows {
                     ws.y[g] = 0.0;
                 }
-                forward(&ws.store, &mut ws.y, &mut ws.local);
+                for factors in &subtrees[sym.task_subtrees[t].clone()] {
+                    forward(&factors.store, &mut ws.y, &mut ws.local);
+                }
                 Ok(())
             });
         }
@@ -1472,17 +1603,18 @@ impl Numeric {
                 x[g] += ws.y[g];
             }
         }
-        let top = &mut self.top;
-        forward(&top.store, x, &mut top.local);
-        backward(&top.store, x, &mut top.local);
+        forward(&self.top.store, x, &mut self.local);
+        backward(&self.top.store, x, &mut self.local);
         // Backward: each task reads the top's solved rows and writes only its own.
         {
             let x = &*x;
-            let _ = run_tasks(worker, &mut self.tasks, |_, ws| {
+            let _ = run_tasks(worker, &mut self.tasks, |t, ws| {
                 for &g in ws.own_rows.iter().chain(&ws.top_rows) {
                     ws.y[g] = x[g];
                 }
-                backward(&ws.store, &mut ws.y, &mut ws.local);
+                for factors in subtrees[sym.task_subtrees[t].clone()].iter().rev() {
+                    backward(&factors.store, &mut ws.y, &mut ws.local);
+                }
                 Ok(())
             });
         }
@@ -1690,12 +1822,10 @@ mod tests {
                 let inertia = solver.factorize(values).unwrap();
                 let mut x: Vec<f64> = (0..pattern.dim).map(|i| (i as f64 * 0.37).sin()).collect();
                 solver.solve(&mut x).unwrap();
-                let d: Vec<u64> = solver
-                    .numeric
-                    .fronts()
-                    .flat_map(|f| f.diag)
-                    .map(|v| v.to_bits())
-                    .collect();
+                let d: Vec<u64> = solver.numeric.fold_fronts(Vec::new(), |mut d, f| {
+                    d.extend(f.diag.iter().map(|v| v.to_bits()));
+                    d
+                });
                 (
                     inertia,
                     d,
@@ -1812,14 +1942,71 @@ mod tests {
                 .fold(0.0f64, |e, (x, t)| e.max((x - t).abs()));
             assert!(error < 1e-8, "error {error:e}");
             let pivots = |mf: &Multifrontal| -> Vec<f64> {
-                mf.numeric
-                    .fronts()
-                    .flat_map(|f| f.diag.iter().chain(f.off))
-                    .copied()
-                    .collect()
+                mf.numeric.fold_fronts(Vec::new(), |mut p, f| {
+                    p.extend(f.diag.iter().chain(f.off));
+                    p
+                })
             };
             assert_eq!(pivots(&one), pivots(&two));
             std::thread::sleep(WORKER_SPIN * 2);
         }
+    }
+
+    /// The subtrees are handed out from both ends: each is factorized exactly once, and when
+    /// the worker is slow this thread takes over the worker's end (here the worker's jobs
+    /// sleep); a failure stops the hand-out and is returned, without a panic.
+    #[test]
+    fn subtrees_go_to_whichever_thread_is_free() {
+        use std::sync::atomic::AtomicUsize;
+        use std::time::Duration;
+        let worker = SpinningWorker::start(Duration::from_millis(50), false).unwrap();
+        let subtrees: Vec<Mutex<Sequence>> = (0..40).map(|_| Mutex::default()).collect();
+        let mut scratch: [FrontScratch; 2] = Default::default();
+        let here = std::thread::current().id();
+        let runs: Vec<AtomicUsize> = (0..40).map(|_| AtomicUsize::new(0)).collect();
+        let taken_here = AtomicUsize::new(0);
+        factor_subtrees(Some(&worker), &mut scratch, &subtrees, |_, factors, i| {
+            runs[i].fetch_add(1, Ordering::Relaxed);
+            factors.delayed = i;
+            if std::thread::current().id() == here {
+                taken_here.fetch_add(1, Ordering::Relaxed);
+                std::thread::sleep(Duration::from_millis(1));
+            } else {
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            Ok(())
+        })
+        .unwrap();
+        assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 1));
+        assert!(subtrees
+            .iter()
+            .enumerate()
+            .all(|(i, c)| locked(c).delayed == i));
+        // Of 40 subtrees this thread has its first 20 done (20 ms) long before the worker has
+        // slept through its 20 (400 ms), and then takes the worker's.
+        let here_count = taken_here.load(Ordering::Relaxed);
+        assert!(here_count > 20, "this thread took {here_count} of 40");
+        let begun = AtomicUsize::new(0);
+        let result = factor_subtrees(Some(&worker), &mut scratch, &subtrees, |_, _, i| {
+            begun.fetch_add(1, Ordering::Relaxed);
+            if std::thread::current().id() != here {
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            if i == 0 {
+                Err(LinearSolverError::Singular)
+            } else {
+                Ok(())
+            }
+        });
+        assert_eq!(result, Err(LinearSolverError::Singular));
+        assert!(begun.load(Ordering::Relaxed) < 40);
+        let sequential = factor_subtrees(None, &mut scratch, &subtrees, |_, _, i| {
+            if i == 5 {
+                Err(LinearSolverError::Singular)
+            } else {
+                Ok(())
+            }
+        });
+        assert_eq!(sequential, Err(LinearSolverError::Singular));
     }
 }

@@ -11,22 +11,30 @@
 //! symbolic structure, never on the number of threads that run it, so the factorization's
 //! arithmetic (and every result) is the same whether the tasks run in parallel or one
 //! after the other.
+//!
+//! A task is a list of whole subtrees, each of which is factorized on its own (its fronts
+//! need nothing from outside it), so a thread that is done with its own task's subtrees can
+//! take those of the other task not yet begun: the tasks fix the work's split for the
+//! solves, the subtrees are what the factorization hands out.
+
+use std::ops::Range;
 
 /// A step of the sequential top, in postorder of the whole tree.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum TopStep {
     /// Factorize the front at this execution position.
     Front(usize),
-    /// Take the contribution block a task left for its parent: the `index`-th one task
-    /// `task` produced (its subtrees' roots that have a parent, in their order).
-    Contribution { task: usize, index: usize },
+    /// Take the contribution block the root of this subtree (an index of
+    /// [`Schedule::subtrees`]) left for its parent.
+    Contribution { subtree: usize },
 }
 
 /// The result of [`Schedule::new`]; see the fields of the same names in `Symbolic`.
 pub(super) struct Schedule {
     pub order: Vec<usize>,
     pub task_begin: Vec<usize>,
-    pub task_roots: Vec<Vec<usize>>,
+    pub subtrees: Vec<Range<usize>>,
+    pub task_subtrees: Vec<Range<usize>>,
     pub top_plan: Vec<TopStep>,
 }
 
@@ -72,28 +80,28 @@ impl Schedule {
         // Execution order: each task's subtrees (in postorder), then the top.
         let mut order = Vec::with_capacity(ns);
         let mut task_begin = vec![0];
-        let mut task_roots = Vec::new();
+        let mut subtrees = Vec::new();
+        let mut task_subtrees = Vec::new();
         let mut in_task = vec![usize::MAX; ns];
-        // For a subtree root: (task, index of its contribution block in the task), if any.
+        // For a subtree root with a parent: the subtree's index.
         let mut handover = vec![None; ns];
         for (t, bin) in bins.iter().enumerate() {
             let mut subtree_roots = bin.clone();
             subtree_roots.sort_unstable_by_key(|&r| step_of[r]);
-            let mut positions = Vec::new();
-            let mut blocks = 0;
+            let first_subtree = subtrees.len();
             for &r in &subtree_roots {
+                let start = order.len();
                 let first = step_of[r] + 1 - size[r];
                 for &s in &postorder[first..=step_of[r]] {
                     in_task[s] = t;
                     order.push(s);
                 }
-                positions.push(order.len() - 1);
                 if !is_root[r] {
-                    handover[r] = Some((t, blocks));
-                    blocks += 1;
+                    handover[r] = Some(subtrees.len());
                 }
+                subtrees.push(start..order.len());
             }
-            task_roots.push(positions);
+            task_subtrees.push(first_subtree..subtrees.len());
             task_begin.push(order.len());
         }
         let mut top_plan = Vec::new();
@@ -101,14 +109,15 @@ impl Schedule {
             if in_task[s] == usize::MAX {
                 top_plan.push(TopStep::Front(order.len()));
                 order.push(s);
-            } else if let Some((task, index)) = handover[s] {
-                top_plan.push(TopStep::Contribution { task, index });
+            } else if let Some(subtree) = handover[s] {
+                top_plan.push(TopStep::Contribution { subtree });
             }
         }
         Schedule {
             order,
             task_begin,
-            task_roots,
+            subtrees,
+            task_subtrees,
             top_plan,
         }
     }
@@ -187,7 +196,13 @@ mod tests {
         tasks.sort();
         assert_eq!(tasks, vec![vec![0, 1, 2], vec![3, 4, 5]]);
         assert_eq!(s.order[6], 6);
-        assert_eq!(s.task_roots.iter().map(|r| r.len()).sum::<usize>(), 2);
+        assert_eq!(s.subtrees.len(), 2);
+        let subtrees: Vec<Range<usize>> = s
+            .task_subtrees
+            .iter()
+            .flat_map(|r| s.subtrees[r.clone()].iter().cloned())
+            .collect();
+        assert_eq!(subtrees, vec![0..3, 3..6]);
         let blocks = s
             .top_plan
             .iter()
