@@ -103,4 +103,9 @@ fn the_revolute_model_runs_and_the_checker_passes() {
     // A real jump forward and up, and D is the reported takeoff velocity's.
     assert!(s.vx > 0.0 && s.vz > 0.0 && s.d > 0.5, "{s:?}");
     assert!((s.d - 2.0 * s.vx * s.vz / 9.81).abs() < 1e-9);
+    // Solved, without the 1 700-iteration creep that the filter's entries from before the
+    // restoration phase forced before IPOPT's filter reset (1 913 iterations then; 231 with
+    // it at the commit that added it).
+    assert_eq!(s.status, "Solved");
+    assert!(s.iterations < 600, "{} iterations", s.iterations);
 }

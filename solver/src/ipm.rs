@@ -45,6 +45,7 @@ struct Context<'s> {
     factorizations: usize,
     /// Hessians evaluated beside a first trial point and used in the next iteration.
     hessians_ahead: usize,
+    filter_resets: usize,
 }
 
 impl Context<'_> {
@@ -175,6 +176,28 @@ fn evaluate_except_constraints(nlp: &dyn InternalNlp, w: &[f64]) -> Result<Evals
     nlp.jacobian_values(w, &mut jac)
         .map_err(|e| e.to_string())?;
     Ok(Evals { f, grad, c, jac })
+}
+
+/// The verdict of the line search's tests on a trial point.
+#[derive(Clone, Copy)]
+enum Judgement {
+    /// Accepted; `augment` when the filter takes the current point (not an Armijo step).
+    Accept { augment: bool },
+    /// Progress enough against the current point, but the filter blocks the trial point.
+    Filter,
+    /// Not progress enough against the current point.
+    NoProgress,
+    /// Above the infeasibility ceiling, not finite, or the barrier function up too far.
+    Ceiling,
+}
+
+impl Judgement {
+    fn accepted(self) -> Option<bool> {
+        match self {
+            Judgement::Accept { augment } => Some(augment),
+            _ => None,
+        }
+    }
 }
 
 /// Whether `a` and `b` hold the same numbers bit for bit.
@@ -538,6 +561,11 @@ fn run(
         .mu_min
         .max(s.tol.min(s.compl_inf_tol) / (s.barrier_tol_factor + 1.0));
     let mut resto_returns = 0usize;
+    // IPOPT's filter reset: consecutive iterations whose line search's last rejection was the
+    // filter's, resets so far in this phase, and why the last trial point was rejected.
+    let mut filter_rejections = 0usize;
+    let mut filter_resets = 0usize;
+    let mut last_rejection_filter = false;
     // IPOPT's soft restoration phase: in it (`Some(iterations so far)`), the backtracking
     // search is skipped and only the step cut by the fraction to the boundary is tried.
     let mut soft_resto: Option<usize> = None;
@@ -876,34 +904,63 @@ fn run(
             };
             s.alpha_min_frac * base
         };
-        let accept = |theta_t: f64, phi_t: f64, alpha: f64, filter: &Filter| -> Option<bool> {
+        // The tests of a trial point, in IPOPT's order: the ceilings, the progress against
+        // the current point, the filter.
+        let judge = |theta_t: f64, phi_t: f64, alpha: f64, filter: &Filter| -> Judgement {
             if !(theta_t <= theta_max) || !phi_t.is_finite() {
-                return None;
+                return Judgement::Ceiling;
             }
             if phi_t > phi {
                 let inc = (phi_t - phi).log10();
                 if inc > s.obj_max_inc + phi.abs().log10().max(1.0) {
-                    return None;
+                    return Judgement::Ceiling;
                 }
-            }
-            if !filter.acceptable(theta_t, phi_t) {
-                return None;
             }
             let switching =
                 gd < 0.0 && alpha * (-gd).powf(s.s_phi) > s.delta * theta.powf(s.s_theta);
-            if theta <= theta_min && switching {
-                if phi_t <= phi + s.eta_phi * alpha * gd {
-                    Some(false)
-                } else {
-                    None
-                }
+            let progress = if theta <= theta_min && switching {
+                (phi_t <= phi + s.eta_phi * alpha * gd).then_some(false)
             } else if theta_t <= (1.0 - s.gamma_theta) * theta || phi_t <= phi - s.gamma_phi * theta
             {
                 Some(true)
             } else {
                 None
+            };
+            match progress {
+                None => Judgement::NoProgress,
+                Some(_) if !filter.acceptable(theta_t, phi_t) => Judgement::Filter,
+                Some(augment) => Judgement::Accept { augment },
             }
         };
+        // A judgement of the backtracking search, with IPOPT's filter reset: at each
+        // acceptance, counted from why the last trial point before it was rejected.
+        macro_rules! judged {
+            ($judgement:expr) => {{
+                let judgement: Judgement = $judgement;
+                match judgement {
+                    Judgement::Accept { .. } => {
+                        if filter_resets < s.max_filter_resets {
+                            if last_rejection_filter {
+                                filter_rejections += 1;
+                                if filter_rejections >= s.filter_reset_trigger {
+                                    filter.clear();
+                                    filter_resets += 1;
+                                    filter_rejections = 0;
+                                    ctx.filter_resets += 1;
+                                }
+                            } else {
+                                filter_rejections = 0;
+                            }
+                        }
+                        last_rejection_filter = false;
+                    }
+                    Judgement::Filter => last_rejection_filter = true,
+                    Judgement::NoProgress => last_rejection_filter = false,
+                    Judgement::Ceiling => {}
+                }
+                judgement.accepted()
+            }};
+        }
         let tiny = dw
             .iter()
             .zip(&it.w)
@@ -967,7 +1024,7 @@ fn run(
                     let verdict = if tiny {
                         Some(false)
                     } else {
-                        accept(theta_t, phi_t, alpha, &filter)
+                        judged!(judge(theta_t, phi_t, alpha, &filter))
                     };
                     if let Some(augment) = verdict {
                         if phi_t.is_finite() {
@@ -1015,7 +1072,9 @@ fn run(
                             };
                             let theta_soc = norm1(&sev.c);
                             let phi_soc = barrier.phi(sev.f, &w_soc, mu).unwrap_or(f64::NAN);
-                            if let Some(augment) = accept(theta_soc, phi_soc, alpha_soc, &filter) {
+                            if let Some(augment) =
+                                judged!(judge(theta_soc, phi_soc, alpha_soc, &filter))
+                            {
                                 if phi_soc.is_finite() {
                                     phi_known = Some((sev.f, mu, phi_soc, w_soc.clone()));
                                 }
@@ -1096,7 +1155,7 @@ fn run(
                 if let Ok(tev) = evaluate(nlp, &w_t) {
                     let theta_t = norm1(&tev.c);
                     let phi_t = barrier.phi(tev.f, &w_t, mu).unwrap_or(f64::NAN);
-                    let original = accept(theta_t, phi_t, 0.0, &filter).is_some();
+                    let original = judge(theta_t, phi_t, 0.0, &filter).accepted().is_some();
                     let reduces = original || {
                         let y_t: Vec<f64> =
                             it.y.iter().zip(&dy).map(|(y, d)| y + alpha * d).collect();
@@ -1549,6 +1608,7 @@ pub(crate) fn solve(
         solve_time: Default::default(),
         factorizations: 0,
         hessians_ahead: 0,
+        filter_resets: 0,
     };
     let limited;
     let nlp: &dyn InternalNlp = match settings.hessian_approximation {
@@ -1665,6 +1725,7 @@ fn finish(
             solve_time: ctx.solve_time,
             factorizations: ctx.factorizations,
             hessians_ahead: ctx.hessians_ahead,
+            filter_resets: ctx.filter_resets,
             primal_infeasibility: primal_inf,
             dual_infeasibility: dual_inf,
         },

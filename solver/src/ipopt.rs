@@ -305,6 +305,8 @@ pub fn solve_with_ipopt(problem: &dyn Problem, settings: &Settings) -> Solution 
             // IPOPT does not report its factorizations through this interface.
             factorizations: 0,
             hessians_ahead: 0,
+            // Not reported through this interface either.
+            filter_resets: 0,
             primal_infeasibility: primal,
             dual_infeasibility: f64::NAN,
         },

@@ -100,6 +100,9 @@ pub struct Statistics {
     /// Hessians evaluated on the linear solver's second thread beside a line search's first
     /// trial point and used in the next iteration ([`Problem::concurrent`]).
     pub hessians_ahead: usize,
+    /// Times the filter was cleared by IPOPT's reset heuristic
+    /// ([`Settings::filter_reset_trigger`]), in all phases.
+    pub filter_resets: usize,
     /// Final unscaled primal infeasibility (max-norm of the constraint violation).
     pub primal_infeasibility: f64,
     /// Final unscaled dual infeasibility (max-norm of the Lagrangian gradient).

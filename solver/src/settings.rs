@@ -196,6 +196,15 @@ pub struct Settings {
     /// Iterations in the soft restoration phase before the restoration phase proper
     /// (IPOPT `max_soft_resto_iters`, 10).
     pub max_soft_resto_iters: usize,
+    /// The filter reset (IPOPT `filter_reset_trigger`, 5): when in this many consecutive
+    /// iterations the last trial point the line search rejected was rejected by the filter
+    /// alone (it made enough progress against the current point), the filter is cleared, at
+    /// most [`Settings::max_filter_resets`] times per phase. Entries from a region the
+    /// iterates have left (before a restoration phase, say) then stop blocking the way back:
+    /// the revolute-spine jump creeps for 1 700 iterations without it.
+    pub filter_reset_trigger: usize,
+    /// Most filter resets per phase (IPOPT `max_filter_resets`, 5; 0 turns them off).
+    pub max_filter_resets: usize,
 
     // ---------------------------------------------------------------- restoration phase
     /// κ_resto: the restoration phase returns once the infeasibility fell below this fraction
@@ -327,6 +336,8 @@ impl Default for Settings {
             obj_max_inc: 5.0,
             soft_resto_pderror_reduction_factor: 0.0,
             max_soft_resto_iters: 10,
+            filter_reset_trigger: 5,
+            max_filter_resets: 5,
             required_infeasibility_reduction: 0.9,
             resto_penalty_parameter: 1000.0,
             bound_mult_reset_threshold: 1000.0,
