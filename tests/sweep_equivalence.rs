@@ -59,6 +59,19 @@ fn sweep_equals_independent_runs(base: RunConfig, grid: SpringGrid, name: &str) 
     assert_eq!(report.rows.len(), grid.len());
     let rows: BTreeMap<usize, sweep::Row> =
         report.rows.iter().map(|r| (r.point, r.clone())).collect();
+    // Each point's warm start came from its nearest ancestor in the grid's warm-start tree
+    // that counts, whichever worker finished first (so the sweep is the same with any
+    // number of workers).
+    for (&p, row) in &rows {
+        let mut expected = grid.warm_parent(p);
+        while let Some(q) = expected {
+            if rows[&q].counts() {
+                break;
+            }
+            expected = grid.warm_parent(q);
+        }
+        assert_eq!(row.warm_from, expected, "point {p}");
+    }
     let runs = out.join("runs");
     let mut done = BTreeMap::new();
     for (&p, row) in &rows {

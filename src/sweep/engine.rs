@@ -1,9 +1,12 @@
 //! Solving the sweep's points on a pool of workers.
 //!
-//! Workers take the points in a snake through the grid (so consecutive points are
-//! neighbours). Each point first tries a primal-dual warm start from the nearest point solved
-//! so far (grid-index distance); where there is none, or the warm start does not solve, it runs
-//! the configuration's starts (the static guess, then random guesses) and keeps the best.
+//! Each point first tries a primal-dual warm start from a neighbour fixed in advance
+//! ([`SpringGrid::warm_parent`]: the tree of one-step neighbours rooted at point 0, its
+//! nearest ancestor this run solves and the checker confirms); where there is none, or the
+//! warm start does not solve, it runs the configuration's starts (the static guess, then
+//! random guesses) and keeps the best. A worker takes the first point, in a snake through the
+//! grid, whose source is settled, so the results are the same whatever the number of
+//! workers and whichever finishes first.
 //! Every finished point is appended to `sweep.csv` at once, so a stopped sweep resumes by
 //! skipping the rows already there.
 
@@ -17,7 +20,7 @@ use crate::transcription::Jump;
 use solver::{Solver, WarmStart};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Condvar, Mutex};
 use std::time::Instant;
 
 /// Largest constraint violation (checker, unscaled units) of a solved point that counts as a
@@ -328,22 +331,104 @@ fn as_saved(v: &[f64]) -> Vec<f64> {
         .unwrap_or_else(|| v.to_vec())
 }
 
-/// The nearest solved point to `p` (squared grid-index distance, then lowest index).
-fn nearest_solved(
+/// Where a point of this run stands.
+enum PointState {
+    /// Not in this run (done before, another shard's).
+    Absent,
+    Pending,
+    Running,
+    /// Finished; its solution if it counts (solved and checked).
+    Done(Option<Arc<WarmStart>>),
+}
+
+/// The warm start of `index`: its nearest ancestor in `grid`'s warm-start tree that this run
+/// solved and that counts. `Err(())` while an ancestor it would have to look at is not yet
+/// finished; `Ok(None)` when no ancestor counts (the point starts cold). Ancestors not in
+/// this run are passed over.
+fn warm_source(
     grid: &SpringGrid,
-    p: &Point,
-    solved: &[Option<Arc<WarmStart>>],
-) -> Option<(usize, Arc<WarmStart>)> {
-    solved
-        .iter()
-        .enumerate()
-        .filter_map(|(q, w)| w.as_ref().map(|w| (q, w)))
-        .min_by_key(|(q, _)| {
-            let o = grid.point(*q);
-            let (di, dj) = (o.i as i64 - p.i as i64, o.j as i64 - p.j as i64);
-            (di * di + dj * dj, *q)
-        })
-        .map(|(q, w)| (q, Arc::clone(w)))
+    state: &[PointState],
+    index: usize,
+) -> Result<Option<(usize, Arc<WarmStart>)>, ()> {
+    let mut at = grid.warm_parent(index);
+    while let Some(q) = at {
+        match &state[q] {
+            PointState::Pending | PointState::Running => return Err(()),
+            PointState::Done(Some(w)) => return Ok(Some((q, Arc::clone(w)))),
+            PointState::Done(None) | PointState::Absent => at = grid.warm_parent(q),
+        }
+    }
+    Ok(None)
+}
+
+/// The points of one run and their states, shared by the workers.
+struct Schedule {
+    /// The points to solve, in the order workers prefer them.
+    todo: Vec<usize>,
+    state: Mutex<Vec<PointState>>,
+    changed: Condvar,
+}
+
+impl Schedule {
+    fn new(grid: &SpringGrid, todo: Vec<usize>) -> Schedule {
+        let mut state: Vec<PointState> = (0..grid.len()).map(|_| PointState::Absent).collect();
+        for &p in &todo {
+            state[p] = PointState::Pending;
+        }
+        Schedule {
+            todo,
+            state: Mutex::new(state),
+            changed: Condvar::new(),
+        }
+    }
+
+    /// The next point to solve and its warm start (`None` for a cold sweep): the first
+    /// pending point whose source is settled, waiting while there is none yet; `None` when
+    /// every point is taken or `stop` is set.
+    fn take(
+        &self,
+        grid: &SpringGrid,
+        cold: bool,
+        stop: &AtomicBool,
+    ) -> Option<(usize, Option<(usize, Arc<WarmStart>)>)> {
+        let mut state = self.state.lock().unwrap();
+        loop {
+            if stop.load(Ordering::SeqCst) {
+                return None;
+            }
+            let mut pending = false;
+            for &p in &self.todo {
+                if !matches!(state[p], PointState::Pending) {
+                    continue;
+                }
+                pending = true;
+                let source = if cold {
+                    Ok(None)
+                } else {
+                    warm_source(grid, &state, p)
+                };
+                if let Ok(source) = source {
+                    state[p] = PointState::Running;
+                    return Some((p, source));
+                }
+            }
+            if !pending {
+                return None;
+            }
+            state = self.changed.wait(state).unwrap();
+        }
+    }
+
+    /// Record that `index` finished (with its solution if it counts), or, with `None` for a
+    /// failed run, wake the waiting workers so that they see `stop`.
+    fn finish(&self, index: usize, solution: Option<Option<Arc<WarmStart>>>) {
+        let mut state = self.state.lock().unwrap();
+        if let Some(solution) = solution {
+            state[index] = PointState::Done(solution);
+        }
+        drop(state);
+        self.changed.notify_all();
+    }
 }
 
 /// Run (or resume) the sweep `o` describes. Every input error (grid, springs, configuration,
@@ -401,11 +486,10 @@ pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
         .filter(|p| !done_set.contains(p))
         .collect();
     let writer = Mutex::new(RowWriter::open(&o.out)?);
-    let solved: Mutex<Vec<Option<Arc<WarmStart>>>> = Mutex::new(vec![None; o.grid.len()]);
+    let schedule = Schedule::new(&o.grid, todo);
     let new_rows: Mutex<Vec<Row>> = Mutex::new(Vec::new());
     let failure: Mutex<Option<SweepError>> = Mutex::new(None);
     let stop = AtomicBool::new(false);
-    let next = AtomicUsize::new(0);
     let failures = AtomicUsize::new(done.iter().filter(|r| !r.counts()).count());
     let bar = progress_bar(o.progress, o.shard.indices(&o.grid).len(), done.len());
     bar.set_message(format!(
@@ -418,22 +502,13 @@ pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
         .map_err(|e| SweepError::Usage(format!("--jobs: {e}")))?;
     let d_rigid = header.rigid.distance();
     let work = || loop {
-        if stop.load(Ordering::SeqCst) {
+        let Some((index, warm)) = schedule.take(&o.grid, o.cold, &stop) else {
             return;
-        }
-        let n = next.fetch_add(1, Ordering::SeqCst);
-        let Some(&index) = todo.get(n) else { return };
+        };
         let p = o.grid.point(index);
         let result = Jump::build(&point_config(&o.base, &p))
             .map_err(SweepError::from)
-            .and_then(|jump| {
-                let warm = if o.cold {
-                    None
-                } else {
-                    nearest_solved(&o.grid, &p, &solved.lock().unwrap())
-                };
-                solve_point(&jump, &p, warm, d_rigid)
-            })
+            .and_then(|jump| solve_point(&jump, &p, warm, d_rigid))
             .and_then(|(row, solution)| {
                 writer.lock().unwrap().append(&row)?;
                 Ok((row, solution))
@@ -443,9 +518,7 @@ pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
                 if !row.counts() {
                     failures.fetch_add(1, Ordering::SeqCst);
                 }
-                if let Some(s) = solution {
-                    solved.lock().unwrap()[index] = Some(Arc::new(s));
-                }
+                schedule.finish(index, Some(solution.map(Arc::new)));
                 new_rows.lock().unwrap().push(row);
                 bar.set_message(format!(
                     "{} failed (not solved and checked)",
@@ -456,6 +529,7 @@ pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
             Err(e) => {
                 stop.store(true, Ordering::SeqCst);
                 failure.lock().unwrap().get_or_insert(e);
+                schedule.finish(index, None);
                 return;
             }
         }
@@ -485,6 +559,77 @@ pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
         super::maps::draw_into(&mut report, &o.out, o.optimum)?;
     }
     Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::Axis;
+
+    fn grid() -> SpringGrid {
+        SpringGrid {
+            k_s: Axis::parse("--k", "100:200:3").unwrap(),
+            l_rest: Axis::parse("--lrest", "0.7:0.9:3").unwrap(),
+        }
+    }
+
+    fn solution() -> Option<Arc<WarmStart>> {
+        Some(Arc::new(WarmStart {
+            x: vec![1.0],
+            lambda: Vec::new(),
+            z_lower: Vec::new(),
+            z_upper: Vec::new(),
+        }))
+    }
+
+    /// A point's source is its nearest ancestor that counts: an unfinished ancestor on the
+    /// way makes it wait, a failed or absent one is passed over, none makes it cold.
+    #[test]
+    fn a_warm_source_is_the_nearest_ancestor_that_counts() {
+        let g = grid();
+        let mut state: Vec<PointState> = (0..g.len()).map(|_| PointState::Pending).collect();
+        // 7 = (1, 2) -> 4 = (1, 1) -> 1 = (1, 0) -> 0.
+        assert!(warm_source(&g, &state, 7).is_err());
+        assert!(matches!(warm_source(&g, &state, 0), Ok(None)));
+        state[4] = PointState::Running;
+        assert!(warm_source(&g, &state, 7).is_err());
+        state[4] = PointState::Done(solution());
+        assert_eq!(warm_source(&g, &state, 7).unwrap().map(|w| w.0), Some(4));
+        state[4] = PointState::Done(None);
+        assert!(warm_source(&g, &state, 7).is_err());
+        state[1] = PointState::Absent;
+        state[0] = PointState::Done(solution());
+        assert_eq!(warm_source(&g, &state, 7).unwrap().map(|w| w.0), Some(0));
+        state[0] = PointState::Done(None);
+        assert!(matches!(warm_source(&g, &state, 7), Ok(None)));
+    }
+
+    /// The schedule hands out a point only once its source is settled, each point once, and
+    /// ends when all are taken; a cold sweep takes them in order at once.
+    #[test]
+    fn the_schedule_waits_for_sources_and_hands_each_point_out_once() {
+        let g = grid();
+        let stop = AtomicBool::new(false);
+        let s = Schedule::new(&g, g.snake_order(&(0..g.len()).collect::<Vec<_>>()));
+        let (first, source) = s.take(&g, false, &stop).unwrap();
+        assert_eq!((first, source.is_none()), (0, true));
+        // Nothing else is settled until point 0 finishes: another worker would wait.
+        s.finish(0, Some(solution()));
+        let mut taken = vec![0];
+        while let Some((p, source)) = s.take(&g, false, &stop) {
+            assert_eq!(source.map(|w| w.0), g.warm_parent(p), "{p}");
+            taken.push(p);
+            s.finish(p, Some(solution()));
+        }
+        taken.sort_unstable();
+        assert_eq!(taken, (0..g.len()).collect::<Vec<_>>());
+        let cold = Schedule::new(&g, vec![4, 2]);
+        assert_eq!(cold.take(&g, true, &stop).map(|t| t.0), Some(4));
+        assert_eq!(cold.take(&g, true, &stop).map(|t| t.0), Some(2));
+        assert!(cold.take(&g, true, &stop).is_none());
+        stop.store(true, Ordering::SeqCst);
+        assert!(Schedule::new(&g, vec![3]).take(&g, false, &stop).is_none());
+    }
 }
 
 /// The progress bar: points done of `total`, failures, time left; hidden if not asked for

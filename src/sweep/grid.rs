@@ -132,6 +132,23 @@ impl SpringGrid {
         }
     }
 
+    /// The point whose solution warm-starts point `index`: its neighbour one `l_rest` step
+    /// down in the same `k_s` column, or on the first `l_rest` row its neighbour one `k_s`
+    /// step down; `None` for point 0. A tree rooted at point 0 whose columns hang off the
+    /// first row: each point's source is fixed before any solve, so a sweep's results do not
+    /// depend on which worker finishes first, and once a column's first point is solved the
+    /// column can be solved beside the others.
+    pub fn warm_parent(&self, index: usize) -> Option<usize> {
+        let p = self.point(index);
+        if p.j > 0 {
+            Some(index - self.k_s.count)
+        } else if p.i > 0 {
+            Some(index - 1)
+        } else {
+            None
+        }
+    }
+
     /// Every point, by index.
     pub fn points(&self) -> Vec<Point> {
         (0..self.len()).map(|p| self.point(p)).collect()
@@ -207,6 +224,33 @@ impl Shard {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The warm-start tree: every point but 0 has a one-step neighbour as its parent, and
+    /// following parents from any point reaches point 0 (no cycle), through the first row.
+    #[test]
+    fn the_warm_start_tree_joins_one_step_neighbours_up_to_point_0() {
+        let grid = SpringGrid {
+            k_s: Axis::parse("--k", "50:240:4").unwrap(),
+            l_rest: Axis::parse("--lrest", "0.6:1.0:3").unwrap(),
+        };
+        assert_eq!(grid.warm_parent(0), None);
+        for q in 1..grid.len() {
+            let (p, c) = (grid.point(q), grid.point(grid.warm_parent(q).unwrap()));
+            assert_eq!(p.i.abs_diff(c.i) + p.j.abs_diff(c.j), 1, "{q}");
+            assert!(c.j < p.j || (c.j == 0 && p.j == 0 && c.i + 1 == p.i), "{q}");
+            let mut at = q;
+            for _ in 0..grid.len() {
+                match grid.warm_parent(at) {
+                    Some(up) => at = up,
+                    None => break,
+                }
+            }
+            assert_eq!(at, 0);
+        }
+        // Point (2, 1) = index 6 comes from (2, 0) = 2, which comes from (1, 0) = 1.
+        assert_eq!(grid.warm_parent(6), Some(2));
+        assert_eq!(grid.warm_parent(2), Some(1));
+    }
 
     #[test]
     fn axis_is_inclusive_and_evenly_spaced() {

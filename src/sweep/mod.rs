@@ -3,8 +3,9 @@
 //!
 //! - [`grid`]: the `start:stop:count` axes, the grid's points and the shards;
 //! - [`store`]: the sweep directory, `sweep.json` + `sweep.csv` (resume and merge read it);
-//! - [`engine`]: the worker pool that solves the points, each warm-started from the nearest
-//!   solved point, falling back to the configuration's starts where that fails;
+//! - [`engine`]: the worker pool that solves the points, each warm-started from a neighbour
+//!   fixed in advance (a tree over the grid, [`SpringGrid::warm_parent`]), falling back to the
+//!   configuration's starts where that fails: the same results with any number of workers;
 //! - [`merge`]: joining shards' directories into one;
 //! - [`maps`]: the contour maps of `D`, `E_m`, `B`, `CVR` (the paper's Fig. 4).
 //!
