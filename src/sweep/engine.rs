@@ -561,6 +561,22 @@ pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
     Ok(report)
 }
 
+/// The progress bar: points done of `total`, failures, time left; hidden if not asked for
+/// (indicatif also hides it when stderr is not a terminal).
+fn progress_bar(show: bool, total: usize, done: usize) -> indicatif::ProgressBar {
+    if !show {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total as u64);
+    bar.set_position(done as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{bar:40} {pos}/{len} points, {msg}, {elapsed} elapsed, ETA {eta}",
+    ) {
+        bar.set_style(style);
+    }
+    bar
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -630,20 +646,4 @@ mod tests {
         stop.store(true, Ordering::SeqCst);
         assert!(Schedule::new(&g, vec![3]).take(&g, false, &stop).is_none());
     }
-}
-
-/// The progress bar: points done of `total`, failures, time left; hidden if not asked for
-/// (indicatif also hides it when stderr is not a terminal).
-fn progress_bar(show: bool, total: usize, done: usize) -> indicatif::ProgressBar {
-    if !show {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::new(total as u64);
-    bar.set_position(done as u64);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{bar:40} {pos}/{len} points, {msg}, {elapsed} elapsed, ETA {eta}",
-    ) {
-        bar.set_style(style);
-    }
-    bar
 }
