@@ -241,7 +241,7 @@ fn header(o: &SweepOptions, rigid: Baseline) -> Header {
 fn solve_point(
     jump: &Jump,
     p: &Point,
-    warm: Option<(usize, Arc<WarmStart>)>,
+    warm: Source,
     d_rigid: f64,
 ) -> Result<(Row, Option<WarmStart>), SweepError> {
     let t0 = Instant::now();
@@ -331,6 +331,10 @@ fn as_saved(v: &[f64]) -> Vec<f64> {
         .unwrap_or_else(|| v.to_vec())
 }
 
+/// A point's warm start: the index of the point it comes from and that point's solution
+/// (`None`: a cold start).
+type Source = Option<(usize, Arc<WarmStart>)>;
+
 /// Where a point of this run stands.
 enum PointState {
     /// Not in this run (done before, another shard's).
@@ -345,11 +349,7 @@ enum PointState {
 /// solved and that counts. `Err(())` while an ancestor it would have to look at is not yet
 /// finished; `Ok(None)` when no ancestor counts (the point starts cold). Ancestors not in
 /// this run are passed over.
-fn warm_source(
-    grid: &SpringGrid,
-    state: &[PointState],
-    index: usize,
-) -> Result<Option<(usize, Arc<WarmStart>)>, ()> {
+fn warm_source(grid: &SpringGrid, state: &[PointState], index: usize) -> Result<Source, ()> {
     let mut at = grid.warm_parent(index);
     while let Some(q) = at {
         match &state[q] {
@@ -385,12 +385,7 @@ impl Schedule {
     /// The next point to solve and its warm start (`None` for a cold sweep): the first
     /// pending point whose source is settled, waiting while there is none yet; `None` when
     /// every point is taken or `stop` is set.
-    fn take(
-        &self,
-        grid: &SpringGrid,
-        cold: bool,
-        stop: &AtomicBool,
-    ) -> Option<(usize, Option<(usize, Arc<WarmStart>)>)> {
+    fn take(&self, grid: &SpringGrid, cold: bool, stop: &AtomicBool) -> Option<(usize, Source)> {
         let mut state = self.state.lock().unwrap();
         loop {
             if stop.load(Ordering::SeqCst) {
