@@ -1155,6 +1155,8 @@ fn run(
                 if let Ok(tev) = evaluate(nlp, &w_t) {
                     let theta_t = norm1(&tev.c);
                     let phi_t = barrier.phi(tev.f, &w_t, mu).unwrap_or(f64::NAN);
+                    // (Outside the filter reset's count, unlike IPOPT's, which runs its
+                    // acceptance test here too; the soft phase is off by default.)
                     let original = judge(theta_t, phi_t, 0.0, &filter).accepted().is_some();
                     let reduces = original || {
                         let y_t: Vec<f64> =
