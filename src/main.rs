@@ -333,7 +333,20 @@ fn jump(args: JumpArgs) -> Result<(), Box<dyn std::error::Error>> {
     if let Some(o) = args.out {
         c.out = o;
     }
-    let outcome = spinejump::run::run(&c)?;
+    let outcome = spinejump::run::run(&c).inspect_err(|e| {
+        // A model that cannot stand in the sample posture may ship its own configuration
+        // (`configs/revolute.toml`): say so when it was not given.
+        let own = std::path::Path::new("configs").join(format!("{}.toml", c.model));
+        if matches!(e, spinejump::JumpError::Posture(_)) && args.run.config.is_none() && own.is_file()
+        {
+            eprintln!(
+                "hint: {} is the {} model's own configuration (a posture it can stand in, its spring): add --config {}",
+                own.display(),
+                c.model,
+                own.display()
+            );
+        }
+    })?;
     spinejump::run::write(&outcome, &c.out)?;
     print!("{}", spinejump::output::table(&outcome.summary));
     println!("  outputs in {}", c.out.display());

@@ -149,6 +149,18 @@ fn bad_input_is_a_usage_error_saying_what_is_valid() {
         &["T1", "whole number"],
     );
     fails_with(&["jump", "--pose", "0,0.9,10,100,80"], 2, &["unreachable"]);
+    // The revolute model cannot stand in the sample posture; run from the repository, the
+    // error points at the configuration it ships.
+    fails_with(
+        &["jump", "--model", "revolute"],
+        2,
+        &[
+            "unreachable",
+            "fore knee",
+            "hint:",
+            "--config configs/revolute.toml",
+        ],
+    );
     fails_with(
         &["jump", "--hind", "sideways"],
         2,
