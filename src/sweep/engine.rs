@@ -20,7 +20,7 @@ use crate::transcription::Jump;
 use solver::{Solver, WarmStart};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Condvar, Mutex};
+use std::sync::{Arc, Condvar, Mutex, PoisonError};
 use std::time::Instant;
 
 /// Largest constraint violation (checker, unscaled units) of a solved point that counts as a
@@ -367,6 +367,21 @@ struct Schedule {
     todo: Vec<usize>,
     state: Mutex<Vec<PointState>>,
     changed: Condvar,
+    /// Set when the run stops early (a failure): no further point is handed out.
+    stopped: AtomicBool,
+}
+
+/// Abandons the schedule if the worker holding it unwinds (a bug): the other workers may be
+/// waiting for the point it held and would otherwise wait for ever instead of letting the
+/// panic through.
+struct AbandonOnUnwind<'a>(&'a Schedule);
+
+impl Drop for AbandonOnUnwind<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.abandon();
+        }
+    }
 }
 
 impl Schedule {
@@ -379,16 +394,17 @@ impl Schedule {
             todo,
             state: Mutex::new(state),
             changed: Condvar::new(),
+            stopped: AtomicBool::new(false),
         }
     }
 
     /// The next point to solve and its warm start (`None` for a cold sweep): the first
     /// pending point whose source is settled, waiting while there is none yet; `None` when
-    /// every point is taken or `stop` is set.
-    fn take(&self, grid: &SpringGrid, cold: bool, stop: &AtomicBool) -> Option<(usize, Source)> {
-        let mut state = self.state.lock().unwrap();
+    /// every point is taken or the schedule was abandoned.
+    fn take(&self, grid: &SpringGrid, cold: bool) -> Option<(usize, Source)> {
+        let mut state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
         loop {
-            if stop.load(Ordering::SeqCst) {
+            if self.stopped.load(Ordering::SeqCst) {
                 return None;
             }
             let mut pending = false;
@@ -410,17 +426,26 @@ impl Schedule {
             if !pending {
                 return None;
             }
-            state = self.changed.wait(state).unwrap();
+            state = self
+                .changed
+                .wait(state)
+                .unwrap_or_else(PoisonError::into_inner);
         }
     }
 
-    /// Record that `index` finished (with its solution if it counts), or, with `None` for a
-    /// failed run, wake the waiting workers so that they see `stop`.
-    fn finish(&self, index: usize, solution: Option<Option<Arc<WarmStart>>>) {
-        let mut state = self.state.lock().unwrap();
-        if let Some(solution) = solution {
-            state[index] = PointState::Done(solution);
-        }
+    /// Record that `index` finished, with its solution if it counts.
+    fn finish(&self, index: usize, solution: Option<Arc<WarmStart>>) {
+        let mut state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
+        state[index] = PointState::Done(solution);
+        drop(state);
+        self.changed.notify_all();
+    }
+
+    /// Hand out no further point and wake every waiting worker. The flag is set under the
+    /// lock, so that a worker between its look at it and its wait cannot miss the wake-up.
+    fn abandon(&self) {
+        let state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
+        self.stopped.store(true, Ordering::SeqCst);
         drop(state);
         self.changed.notify_all();
     }
@@ -484,7 +509,6 @@ pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
     let schedule = Schedule::new(&o.grid, todo);
     let new_rows: Mutex<Vec<Row>> = Mutex::new(Vec::new());
     let failure: Mutex<Option<SweepError>> = Mutex::new(None);
-    let stop = AtomicBool::new(false);
     let failures = AtomicUsize::new(done.iter().filter(|r| !r.counts()).count());
     let bar = progress_bar(o.progress, o.shard.indices(&o.grid).len(), done.len());
     bar.set_message(format!(
@@ -497,7 +521,8 @@ pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
         .map_err(|e| SweepError::Usage(format!("--jobs: {e}")))?;
     let d_rigid = header.rigid.distance();
     let work = || loop {
-        let Some((index, warm)) = schedule.take(&o.grid, o.cold, &stop) else {
+        let abandon_on_unwind = AbandonOnUnwind(&schedule);
+        let Some((index, warm)) = schedule.take(&o.grid, o.cold) else {
             return;
         };
         let p = o.grid.point(index);
@@ -513,7 +538,7 @@ pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
                 if !row.counts() {
                     failures.fetch_add(1, Ordering::SeqCst);
                 }
-                schedule.finish(index, Some(solution.map(Arc::new)));
+                schedule.finish(index, solution.map(Arc::new));
                 new_rows.lock().unwrap().push(row);
                 bar.set_message(format!(
                     "{} failed (not solved and checked)",
@@ -522,12 +547,12 @@ pub fn run(o: &SweepOptions) -> Result<SweepReport, SweepError> {
                 bar.inc(1);
             }
             Err(e) => {
-                stop.store(true, Ordering::SeqCst);
                 failure.lock().unwrap().get_or_insert(e);
-                schedule.finish(index, None);
+                schedule.abandon();
                 return;
             }
         }
+        drop(abandon_on_unwind);
     };
     pool.scope(|s| {
         for _ in 0..o.jobs {
@@ -620,25 +645,49 @@ mod tests {
     #[test]
     fn the_schedule_waits_for_sources_and_hands_each_point_out_once() {
         let g = grid();
-        let stop = AtomicBool::new(false);
         let s = Schedule::new(&g, g.snake_order(&(0..g.len()).collect::<Vec<_>>()));
-        let (first, source) = s.take(&g, false, &stop).unwrap();
+        let (first, source) = s.take(&g, false).unwrap();
         assert_eq!((first, source.is_none()), (0, true));
         // Nothing else is settled until point 0 finishes: another worker would wait.
-        s.finish(0, Some(solution()));
+        s.finish(0, solution());
         let mut taken = vec![0];
-        while let Some((p, source)) = s.take(&g, false, &stop) {
+        while let Some((p, source)) = s.take(&g, false) {
             assert_eq!(source.map(|w| w.0), g.warm_parent(p), "{p}");
             taken.push(p);
-            s.finish(p, Some(solution()));
+            s.finish(p, solution());
         }
         taken.sort_unstable();
         assert_eq!(taken, (0..g.len()).collect::<Vec<_>>());
         let cold = Schedule::new(&g, vec![4, 2]);
-        assert_eq!(cold.take(&g, true, &stop).map(|t| t.0), Some(4));
-        assert_eq!(cold.take(&g, true, &stop).map(|t| t.0), Some(2));
-        assert!(cold.take(&g, true, &stop).is_none());
-        stop.store(true, Ordering::SeqCst);
-        assert!(Schedule::new(&g, vec![3]).take(&g, false, &stop).is_none());
+        assert_eq!(cold.take(&g, true).map(|t| t.0), Some(4));
+        assert_eq!(cold.take(&g, true).map(|t| t.0), Some(2));
+        assert!(cold.take(&g, true).is_none());
+    }
+
+    /// A worker waiting for a point another one holds is released when that one abandons
+    /// the schedule, by a failure or by unwinding from a panic, instead of waiting for ever.
+    #[test]
+    fn a_waiting_worker_is_released_when_another_fails_or_panics() {
+        let g = grid();
+        for panic in [false, true] {
+            let s = Schedule::new(&g, vec![0, 1]);
+            let (first, _) = s.take(&g, false).unwrap();
+            assert_eq!(first, 0);
+            std::thread::scope(|scope| {
+                // Point 1 comes from point 0, which this thread holds: the waiter blocks.
+                let waiter = scope.spawn(|| s.take(&g, false));
+                std::thread::sleep(std::time::Duration::from_millis(20));
+                if panic {
+                    let unwound = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        let _guard = AbandonOnUnwind(&s);
+                        panic!("a bug while solving point 0");
+                    }));
+                    assert!(unwound.is_err());
+                } else {
+                    s.abandon();
+                }
+                assert!(waiter.join().unwrap().is_none());
+            });
+        }
     }
 }
