@@ -539,15 +539,8 @@ mod tests {
 
     /// The hybrid's sample setup, or the revolute model's own configuration.
     fn jump(model: &str) -> Jump {
-        let revolute = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/revolute.toml");
-        let config = match model {
-            "revolute" => RunConfig::from_file(std::path::Path::new(revolute)).unwrap(),
-            _ => RunConfig {
-                model: model.into(),
-                ..RunConfig::default()
-            },
-        };
-        Jump::build(&config).unwrap()
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        Jump::build(&RunConfig::for_model(root, model).unwrap()).unwrap()
     }
 
     /// The reference body is used only where it is the model's mechanics: each spine model

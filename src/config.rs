@@ -316,6 +316,26 @@ impl RunConfig {
         RunConfig::from_toml(&text, &path.display().to_string())
     }
 
+    /// The configuration a model ships, if there is one: `configs/<model>.toml` under `root`
+    /// (the repository). A model that cannot stand in the sample posture (the revolute
+    /// spine's arched, locked spine) brings its own posture and spring there.
+    pub fn own_file(root: &Path, model: &str) -> Option<std::path::PathBuf> {
+        let path = root.join("configs").join(format!("{model}.toml"));
+        path.is_file().then_some(path)
+    }
+
+    /// The configuration a run of `model` starts from: the one it ships under `root`
+    /// ([`RunConfig::own_file`]), else the defaults (the paper's sample setup) with `model`.
+    pub fn for_model(root: &Path, model: &str) -> Result<RunConfig, ConfigError> {
+        match RunConfig::own_file(root, model) {
+            Some(path) => RunConfig::from_file(&path),
+            None => Ok(RunConfig {
+                model: model.into(),
+                ..RunConfig::default()
+            }),
+        }
+    }
+
     /// The configuration as TOML (written beside a run's outputs).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_default()
@@ -573,6 +593,24 @@ pub fn parse_list<const N: usize>(field: &str, text: &str) -> Result<[f64; N], C
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A model's own configuration is found under the repository (the revolute spine's, with
+    /// its arched posture); the others start from the defaults with their model set.
+    #[test]
+    fn a_model_s_own_configuration_is_found_and_the_others_get_the_defaults() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        assert_eq!(
+            RunConfig::own_file(root, "revolute"),
+            Some(root.join("configs/revolute.toml"))
+        );
+        assert_eq!(RunConfig::own_file(root, "hybrid"), None);
+        let revolute = RunConfig::for_model(root, "revolute").unwrap();
+        assert_eq!(revolute.model, "revolute");
+        assert_eq!(revolute.pose.theta_deg, -15.0);
+        let hybrid = RunConfig::for_model(root, "hybrid").unwrap();
+        assert_eq!(hybrid.model, "hybrid");
+        assert_eq!(hybrid.pose.theta_deg, RunConfig::default().pose.theta_deg);
+    }
 
     #[test]
     fn defaults_are_the_sample_setup_and_valid() {

@@ -336,9 +336,9 @@ fn jump(args: JumpArgs) -> Result<(), Box<dyn std::error::Error>> {
     let outcome = spinejump::run::run(&c).inspect_err(|e| {
         // A model that cannot stand in the sample posture may ship its own configuration
         // (`configs/revolute.toml`): say so when it was not given.
-        let own = std::path::Path::new("configs").join(format!("{}.toml", c.model));
-        if matches!(e, spinejump::JumpError::Posture(_)) && args.run.config.is_none() && own.is_file()
-        {
+        // (Relative to the working directory: the repository when run from it.)
+        let own = RunConfig::own_file(std::path::Path::new(""), &c.model);
+        if let (spinejump::JumpError::Posture(_), None, Some(own)) = (e, &args.run.config, own) {
             eprintln!(
                 "hint: {} is the {} model's own configuration (a posture it can stand in, its spring): add --config {}",
                 own.display(),

@@ -7,15 +7,7 @@ use spinejump::RunConfig;
 /// The sample setup with `model`, or for the revolute model its own configuration
 /// (`configs/revolute.toml`: the sample posture is out of its legs' reach).
 pub fn model_config(model: &str) -> RunConfig {
-    if model == "revolute" {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/revolute.toml");
-        RunConfig::from_file(&path).unwrap()
-    } else {
-        RunConfig {
-            model: model.into(),
-            ..RunConfig::default()
-        }
-    }
+    RunConfig::for_model(std::path::Path::new(env!("CARGO_MANIFEST_DIR")), model).unwrap()
 }
 
 /// Checker tolerance on every family (units of the constraint).
