@@ -706,6 +706,13 @@ impl Settings {
                 requirement: "must be <= max_refinement_steps",
             });
         }
+        if s.filter_reset_trigger == 0 {
+            return Err(SettingsError {
+                name: "filter_reset_trigger",
+                value: "0".into(),
+                requirement: "must be >= 1 (turn the reset off with max_filter_resets = 0)",
+            });
+        }
         if let HessianApproximation::LimitedMemory { history } = s.hessian_approximation {
             if history == 0 {
                 return Err(SettingsError {
@@ -750,5 +757,15 @@ mod tests {
             ..Settings::default()
         };
         assert_eq!(s.validate().unwrap_err().name, "inertia_free_tol");
+        let s = Settings {
+            filter_reset_trigger: 0,
+            ..Settings::default()
+        };
+        assert_eq!(s.validate().unwrap_err().name, "filter_reset_trigger");
+        let s = Settings {
+            max_filter_resets: 0,
+            ..Settings::default()
+        };
+        s.validate().unwrap();
     }
 }
