@@ -1444,7 +1444,7 @@ fn run_tasks<T: Send>(
 /// there is one, the `worker`. This thread takes the subtrees from the first on, the worker
 /// from the last back, until they meet: while both run as fast, each factorizes its own
 /// task's subtrees (task 0's come first), and when the host slows one of them down (on the
-/// 2-vCPU machine here the worker's half took 20–40 % longer than this thread's in most
+/// 2-vCPU machine here the worker's half took 15–35 % longer than this thread's in most
 /// solves) the other takes over the rest of its subtrees. Which thread factorizes a subtree
 /// never changes its arithmetic. Returns the failure of the first failed subtree this
 /// thread took, else of the worker's; after a failure no new subtree is begun.
