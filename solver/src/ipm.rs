@@ -200,6 +200,46 @@ impl Judgement {
     }
 }
 
+/// IPOPT's filter reset heuristic, for one phase: consecutive iterations whose line search
+/// last rejected a trial point for the filter alone, the resets so far, and why the last
+/// trial point was rejected.
+#[derive(Default)]
+struct FilterReset {
+    filter_rejections: usize,
+    resets: usize,
+    last_rejection_filter: bool,
+}
+
+impl FilterReset {
+    /// Takes in the line search's `judgement` of a trial point, and clears `filter` when
+    /// an acceptance completes the trigger's count of iterations; `true` if it did.
+    fn observe(&mut self, judgement: Judgement, filter: &mut Filter, s: &Settings) -> bool {
+        let mut cleared = false;
+        match judgement {
+            Judgement::Accept { .. } => {
+                if self.resets < s.max_filter_resets {
+                    if self.last_rejection_filter {
+                        self.filter_rejections += 1;
+                        if self.filter_rejections >= s.filter_reset_trigger {
+                            filter.clear();
+                            self.resets += 1;
+                            self.filter_rejections = 0;
+                            cleared = true;
+                        }
+                    } else {
+                        self.filter_rejections = 0;
+                    }
+                }
+                self.last_rejection_filter = false;
+            }
+            Judgement::Filter => self.last_rejection_filter = true,
+            Judgement::NoProgress => self.last_rejection_filter = false,
+            Judgement::Ceiling => {}
+        }
+        cleared
+    }
+}
+
 /// Whether `a` and `b` hold the same numbers bit for bit.
 fn same_bits(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
@@ -561,11 +601,7 @@ fn run(
         .mu_min
         .max(s.tol.min(s.compl_inf_tol) / (s.barrier_tol_factor + 1.0));
     let mut resto_returns = 0usize;
-    // IPOPT's filter reset: consecutive iterations whose line search's last rejection was the
-    // filter's, resets so far in this phase, and why the last trial point was rejected.
-    let mut filter_rejections = 0usize;
-    let mut filter_resets = 0usize;
-    let mut last_rejection_filter = false;
+    let mut reset = FilterReset::default();
     // IPOPT's soft restoration phase: in it (`Some(iterations so far)`), the backtracking
     // search is skipped and only the step cut by the fraction to the boundary is tried.
     let mut soft_resto: Option<usize> = None;
@@ -932,35 +968,6 @@ fn run(
                 Some(augment) => Judgement::Accept { augment },
             }
         };
-        // A judgement of the backtracking search, with IPOPT's filter reset: at each
-        // acceptance, counted from why the last trial point before it was rejected.
-        macro_rules! judged {
-            ($judgement:expr) => {{
-                let judgement: Judgement = $judgement;
-                match judgement {
-                    Judgement::Accept { .. } => {
-                        if filter_resets < s.max_filter_resets {
-                            if last_rejection_filter {
-                                filter_rejections += 1;
-                                if filter_rejections >= s.filter_reset_trigger {
-                                    filter.clear();
-                                    filter_resets += 1;
-                                    filter_rejections = 0;
-                                    ctx.filter_resets += 1;
-                                }
-                            } else {
-                                filter_rejections = 0;
-                            }
-                        }
-                        last_rejection_filter = false;
-                    }
-                    Judgement::Filter => last_rejection_filter = true,
-                    Judgement::NoProgress => last_rejection_filter = false,
-                    Judgement::Ceiling => {}
-                }
-                judgement.accepted()
-            }};
-        }
         let tiny = dw
             .iter()
             .zip(&it.w)
@@ -1024,7 +1031,11 @@ fn run(
                     let verdict = if tiny {
                         Some(false)
                     } else {
-                        judged!(judge(theta_t, phi_t, alpha, &filter))
+                        let judgement = judge(theta_t, phi_t, alpha, &filter);
+                        if reset.observe(judgement, &mut filter, s) {
+                            ctx.filter_resets += 1;
+                        }
+                        judgement.accepted()
                     };
                     if let Some(augment) = verdict {
                         if phi_t.is_finite() {
@@ -1072,9 +1083,11 @@ fn run(
                             };
                             let theta_soc = norm1(&sev.c);
                             let phi_soc = barrier.phi(sev.f, &w_soc, mu).unwrap_or(f64::NAN);
-                            if let Some(augment) =
-                                judged!(judge(theta_soc, phi_soc, alpha_soc, &filter))
-                            {
+                            let judgement = judge(theta_soc, phi_soc, alpha_soc, &filter);
+                            if reset.observe(judgement, &mut filter, s) {
+                                ctx.filter_resets += 1;
+                            }
+                            if let Some(augment) = judgement.accepted() {
                                 if phi_soc.is_finite() {
                                     phi_known = Some((sev.f, mu, phi_soc, w_soc.clone()));
                                 }
