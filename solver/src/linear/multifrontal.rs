@@ -286,6 +286,9 @@ struct Sequence {
     delayed: usize,
     /// Inertia of the pivots this sequence eliminated in the last factorization.
     inertia: Inertia,
+    /// The rows this subtree's fronts eliminated (recorded with its factorization, for the
+    /// solves; empty for the top).
+    own_rows: Vec<usize>,
 }
 
 /// A parallel task's share of a solve.
@@ -293,10 +296,11 @@ struct Sequence {
 struct TaskSolve {
     /// The task's own copy of the solution vector (only the rows it touches are used).
     y: Vec<f64>,
-    /// The rows the task's fronts eliminate, and the top's rows they update (see
-    /// [`TaskSolve::record_rows`]).
-    own_rows: Vec<usize>,
+    /// The top's rows the task's fronts update (see [`TaskSolve::record_top_rows`]); the
+    /// rows they eliminate are their subtrees' [`Sequence::own_rows`].
     top_rows: Vec<usize>,
+    /// All `false` between calls: which rows `record_top_rows` has taken.
+    seen: Vec<bool>,
     /// A front's entries of `y`.
     local: Vec<f64>,
 }
@@ -1054,25 +1058,25 @@ impl FrontScratch {
 }
 
 impl TaskSolve {
-    /// Records the rows the task's solves touch, from the factors of its `subtrees` (in the
-    /// task's order): those their fronts eliminate, and those of the subtrees' contribution
-    /// blocks (the rows of each subtree's last front, its root, below the pivots), which
-    /// the task updates but leaves to the top — each once, though a row can border several
-    /// subtrees.
-    fn record_rows<'a>(&mut self, subtrees: impl Iterator<Item = &'a Sequence>) {
-        self.own_rows.clear();
+    /// Records the top's rows the task's `subtrees` update in a solve: those of their
+    /// contribution blocks (the rows of each subtree's last front, its root, below the
+    /// pivots), each once, though a row can border several subtrees (`n` rows in all).
+    fn record_top_rows<'a>(&mut self, n: usize, subtrees: impl Iterator<Item = &'a Sequence>) {
+        self.seen.resize(n, false);
         self.top_rows.clear();
         for sequence in subtrees {
-            let store = &sequence.store;
-            for f in store.fronts() {
-                self.own_rows.extend_from_slice(&f.rows[..f.ne]);
-            }
-            if let Some(root) = store.fronts().next_back() {
-                self.top_rows.extend_from_slice(&root.rows[root.ne..]);
+            if let Some(root) = sequence.store.fronts().next_back() {
+                for &g in &root.rows[root.ne..] {
+                    if !self.seen[g] {
+                        self.seen[g] = true;
+                        self.top_rows.push(g);
+                    }
+                }
             }
         }
-        self.top_rows.sort_unstable();
-        self.top_rows.dedup();
+        for &g in &self.top_rows {
+            self.seen[g] = false;
+        }
     }
 }
 
@@ -1085,6 +1089,7 @@ impl Sequence {
         self.cb_values.clear();
         self.delayed = 0;
         self.inertia = Inertia::default();
+        self.own_rows.clear();
     }
 
     /// Factorizes the fronts `order[range]` into this sequence's store (one per front, in
@@ -1104,6 +1109,10 @@ impl Sequence {
             .try_for_each(|&s| self.factor_node(scratch, sym, values, u, s));
         if result.is_err() {
             scratch.pos.fill(usize::MAX);
+        }
+        // (`reset` emptied it.)
+        for f in self.store.fronts() {
+            self.own_rows.extend_from_slice(&f.rows[..f.ne]);
         }
         result
     }
@@ -1539,7 +1548,8 @@ impl Numeric {
             },
         )?;
         for (task, range) in self.tasks.iter_mut().zip(&sym.task_subtrees) {
-            task.record_rows(
+            task.record_top_rows(
+                sym.n,
                 self.subtrees[range.clone()]
                     .iter_mut()
                     .map(|c| &*unlocked(c)),
@@ -1583,20 +1593,21 @@ impl Numeric {
             let x = &*x;
             let _ = run_tasks(worker, &mut self.tasks, |t, ws| {
                 ws.y.resize(sym.n, 0.0);
-                for &g in &ws.own_rows {
+                let own = &subtrees[sym.task_subtrees[t].clone()];
+                for &g in own.iter().flat_map(|f| &f.own_rows) {
                     ws.y[g] = x[g];
                 }
                 for &g in &ws.top_rows {
                     ws.y[g] = 0.0;
                 }
-                for factors in &subtrees[sym.task_subtrees[t].clone()] {
+                for factors in own {
                     forward(&factors.store, &mut ws.y, &mut ws.local);
                 }
                 Ok(())
             });
         }
-        for ws in &self.tasks {
-            for &g in &ws.own_rows {
+        for (ws, range) in self.tasks.iter().zip(&sym.task_subtrees) {
+            for &g in subtrees[range.clone()].iter().flat_map(|f| &f.own_rows) {
                 x[g] = ws.y[g];
             }
             for &g in &ws.top_rows {
@@ -1609,17 +1620,18 @@ impl Numeric {
         {
             let x = &*x;
             let _ = run_tasks(worker, &mut self.tasks, |t, ws| {
-                for &g in ws.own_rows.iter().chain(&ws.top_rows) {
+                let own = &subtrees[sym.task_subtrees[t].clone()];
+                for &g in own.iter().flat_map(|f| &f.own_rows).chain(&ws.top_rows) {
                     ws.y[g] = x[g];
                 }
-                for factors in subtrees[sym.task_subtrees[t].clone()].iter().rev() {
+                for factors in own.iter().rev() {
                     backward(&factors.store, &mut ws.y, &mut ws.local);
                 }
                 Ok(())
             });
         }
-        for ws in &self.tasks {
-            for &g in &ws.own_rows {
+        for (ws, range) in self.tasks.iter().zip(&sym.task_subtrees) {
+            for &g in subtrees[range.clone()].iter().flat_map(|f| &f.own_rows) {
                 x[g] = ws.y[g];
             }
         }
