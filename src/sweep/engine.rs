@@ -686,6 +686,17 @@ mod tests {
                 } else {
                     s.abandon();
                 }
+                // A waiter left blocked fails the test (after being let go, not hanging it).
+                let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+                while !waiter.is_finished() && std::time::Instant::now() < deadline {
+                    std::thread::sleep(std::time::Duration::from_millis(5));
+                }
+                let released = waiter.is_finished();
+                s.abandon();
+                assert!(
+                    released,
+                    "the waiting worker was not released (panic: {panic})"
+                );
                 assert!(waiter.join().unwrap().is_none());
             });
         }
