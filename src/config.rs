@@ -244,6 +244,13 @@ pub struct SolverConfig {
     /// cores), the second thread also evaluating the trial point's Hessian and constraints
     /// during the line search; results are bit-identical either way. Default true.
     pub parallel_factorization: bool,
+    /// Iterative refinement steps every KKT solve takes even when its first residual already
+    /// passes the accuracy test (IPOPT's `min_refinement_steps`, whose default is 1); more
+    /// are taken while the residual ratio stays above 1e-10 (at most 10). Default 0: on the
+    /// jump's KKT matrices the unrefined residual ratio is about 1e-14, the obligatory step
+    /// doubled the solves' time and left the iterations and optima as they were (README,
+    /// "Speed").
+    pub min_refinement_steps: usize,
 }
 
 impl Default for SolverConfig {
@@ -256,6 +263,7 @@ impl Default for SolverConfig {
             inertia_free: false,
             objective: ObjectiveForm::Log,
             parallel_factorization: true,
+            min_refinement_steps: 0,
         }
     }
 }
@@ -447,6 +455,13 @@ impl RunConfig {
             return Err(ConfigError::invalid(
                 "solver.max_iter",
                 "must be at least 1",
+            ));
+        }
+        let max_refinement = solver::Settings::default().max_refinement_steps;
+        if self.solver.min_refinement_steps > max_refinement {
+            return Err(ConfigError::invalid(
+                "solver.min_refinement_steps",
+                format!("must be at most {max_refinement} (the solver's max_refinement_steps)"),
             ));
         }
         Ok(())

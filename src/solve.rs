@@ -22,6 +22,7 @@ pub fn settings(c: &SolverConfig) -> Settings {
         print_level: c.print_level,
         inertia_free: c.inertia_free,
         parallel_factorization: c.parallel_factorization,
+        min_refinement_steps: c.min_refinement_steps,
         ..Settings::default()
     }
 }

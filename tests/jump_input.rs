@@ -71,6 +71,19 @@ fn negative_bound() {
 }
 
 #[test]
+fn refinement_steps_beyond_the_solver_maximum() {
+    let mut c = RunConfig::default();
+    c.solver.min_refinement_steps = 11;
+    let e = err(&c);
+    assert!(
+        e.starts_with("solver.min_refinement_steps") && e.contains("at most 10"),
+        "{e}"
+    );
+    c.solver.min_refinement_steps = 10;
+    assert!(Jump::build(&c).is_ok());
+}
+
+#[test]
 fn malformed_config() {
     let e = RunConfig::from_toml("[schedule]\ntimes = [0.0, 0.5]\n", "bad.toml")
         .unwrap_err()
