@@ -859,6 +859,16 @@ enum Test {
 /// summed off-diagonal partner.
 fn threshold_test(front: &[f64], nf: usize, nfs: usize, k: usize, j: usize, u: f64) -> Test {
     let col = &front[j * nf..(j + 1) * nf];
+    // The 1×1 test needs only the column's largest off-diagonal magnitude (one vectorized
+    // scan); with the default threshold nearly every candidate passes it.
+    let gamma = max_abs(&col[k..j]).max(max_abs(&col[j + 1..]));
+    let ajj = col[j].abs();
+    if gamma == 0.0 && ajj == 0.0 {
+        return Test::ZeroColumn;
+    }
+    if ajj > ZERO_PIVOT && ajj >= u * gamma {
+        return Test::Pass(Pivot::One(j));
+    }
     // The two largest off-diagonal magnitudes among the fully summed rows (the largest is
     // the 2×2 partner `r`), and the largest among the other rows.
     let (mut r, mut ar, mut ar2) = (usize::MAX, 0.0f64, 0.0f64);
@@ -875,13 +885,7 @@ fn threshold_test(front: &[f64], nf: usize, nfs: usize, k: usize, j: usize, u: f
         }
     }
     let rest = max_abs(&col[nfs..]);
-    let gamma = ar.max(rest);
-    let ajj = col[j].abs();
-    if gamma == 0.0 && ajj == 0.0 {
-        Test::ZeroColumn
-    } else if ajj > ZERO_PIVOT && ajj >= u * gamma {
-        Test::Pass(Pivot::One(j))
-    } else if r != usize::MAX && two_by_two_passes(front, nf, k, j, r, ar2.max(rest), u) {
+    if r != usize::MAX && two_by_two_passes(front, nf, k, j, r, ar2.max(rest), u) {
         Test::Pass(Pivot::Two(j, r))
     } else {
         Test::Fail
@@ -1396,13 +1400,67 @@ fn update_contribution(
     subtract_products(c_part, l_part, work, nf, nfs, ne);
 }
 
+/// Rows and columns of the contribution block updated together by [`subtract_products`].
+const TILE: usize = 4;
+
+/// `C -= W L₂ᵀ` for the `TILE × TILE` block of the contribution block at rows `i0..` and
+/// columns `q0..` (see [`subtract_products`]), kept in registers across the pivots: its
+/// entries form independent chains of subtractions, where a column at a time made one short
+/// loop per pivot. Only the entries in columns from `col_from` on, in rows from `row_from`
+/// on and on or below the diagonal are written back, so that a tile may overlap entries
+/// already updated (they are recomputed and dropped).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn subtract_tile(
+    c_part: &mut [f64],
+    l_part: &[f64],
+    work: &[f64],
+    (nf, nfs, ne): (usize, usize, usize),
+    (q0, i0): (usize, usize),
+    (col_from, row_from): (usize, usize),
+) {
+    let nc = nf - nfs;
+    let mut acc = [[0.0f64; TILE]; TILE];
+    for (j, a) in acc.iter_mut().enumerate() {
+        *a = c_part[(q0 + j) * nf + nfs + i0..][..TILE]
+            .try_into()
+            .unwrap();
+    }
+    // Pivot `k`'s entries: `W` at `q0 + k nc`, `L₂` at `k nf + nfs + i0` (chunks of at
+    // least `TILE` entries: `q0, i0 ≤ nc − TILE` and `ne ≤ nfs`).
+    let w_rows = work[q0..].chunks(nc);
+    let l_rows = l_part[nfs + i0..].chunks(nf);
+    for (w, l) in w_rows.zip(l_rows).take(ne) {
+        let f: [f64; TILE] = w[..TILE].try_into().unwrap();
+        let l: [f64; TILE] = l[..TILE].try_into().unwrap();
+        for (a, f) in acc.iter_mut().zip(f) {
+            for (a, l) in a.iter_mut().zip(l) {
+                *a -= l * f;
+            }
+        }
+    }
+    for (j, a) in acc.iter().enumerate().skip(col_from - q0) {
+        let col: &mut [f64; TILE] = (&mut c_part[(q0 + j) * nf + nfs + i0..][..TILE])
+            .try_into()
+            .unwrap();
+        let first = (row_from.max(q0 + j) - i0).min(TILE);
+        if first == 0 {
+            *col = *a;
+        } else {
+            col[first..].copy_from_slice(&a[first..]);
+        }
+    }
+}
+
 with_avx2! {
-    /// `C -= W L₂ᵀ` column by column, one pivot per pass, for the contribution
-    /// block `C` in `c_part` (rows and columns from `nfs` on) and `L₂` in `l_part`, `W` being
-    /// `nc × ne` in `work`. A function of its own so that the compiler knows `C` and `L₂` do not
-    /// overlap: the short inner loops then run without run-time overlap checks. (Two pivots per
-    /// pass took 13 % fewer instructions here, but its rounding sent the paper's fixed spring from
-    /// 107 to 149 iterations; the one-pivot arithmetic is the one every earlier measurement used.)
+    /// `C -= W L₂ᵀ` (lower triangle) for the contribution block `C` in `c_part` (rows and
+    /// columns from `nfs` on) with `L₂` in `l_part`, `W` being `nc × ne` in `work`, in tiles of
+    /// 4 × 4 entries held in registers across the `ne` pivots; where the rows or columns do
+    /// not divide into tiles, the last tile is shifted back to end at the block's edge and
+    /// writes only the entries not updated yet. Every entry gets the operations of a
+    /// column-by-column update in the same order (`c -= l f` pivot after pivot, a product
+    /// then a difference), hence the same bits; only a pivot with `f = 0`, which that update
+    /// skips, is subtracted as `l · 0` here, which can turn a `-0.0` into `+0.0`.
     #[inline(never)]
     fn subtract_products(
         c_part: &mut [f64],
@@ -1413,17 +1471,52 @@ with_avx2! {
         ne: usize,
     ) {
         let nc = nf - nfs;
-        for q in 0..nc {
-            let col = &mut c_part[q * nf + nfs + q..(q + 1) * nf];
-            for k in 0..ne {
-                let f = work[q + k * nc];
-                if f == 0.0 {
-                    continue;
-                }
-                let l = &l_part[k * nf + nfs + q..(k + 1) * nf];
-                for (c, l) in col.iter_mut().zip(l) {
-                    *c -= l * f;
-                }
+        if nc < TILE {
+            subtract_products_columns(c_part, l_part, work, nf, nfs, ne);
+            return;
+        }
+        let dims = (nf, nfs, ne);
+        let mut col_from = 0;
+        while col_from < nc {
+            let q0 = col_from.min(nc - TILE);
+            let mut i0 = q0;
+            while i0 + TILE <= nc {
+                subtract_tile(c_part, l_part, work, dims, (q0, i0), (col_from, i0));
+                i0 += TILE;
+            }
+            if i0 < nc {
+                subtract_tile(c_part, l_part, work, dims, (q0, nc - TILE), (col_from, i0));
+            }
+            col_from = q0 + TILE;
+        }
+    }
+}
+
+/// `C -= W L₂ᵀ` column by column, one pivot per pass, for contribution blocks narrower than
+/// a tile (arguments as for [`subtract_products`], whose compiled copies it is inlined
+/// into). (Two pivots per pass took 13 % fewer instructions in the column-by-column update
+/// all blocks used until the tiles, but its rounding sent the paper's fixed spring from 107
+/// to 149 iterations; the one-pivot arithmetic is the one every measurement used.)
+#[inline(always)]
+fn subtract_products_columns(
+    c_part: &mut [f64],
+    l_part: &[f64],
+    work: &[f64],
+    nf: usize,
+    nfs: usize,
+    ne: usize,
+) {
+    let nc = nf - nfs;
+    for q in 0..nc {
+        let col = &mut c_part[q * nf + nfs + q..(q + 1) * nf];
+        for k in 0..ne {
+            let f = work[q + k * nc];
+            if f == 0.0 {
+                continue;
+            }
+            let l = &l_part[k * nf + nfs + q..(k + 1) * nf];
+            for (c, l) in col.iter_mut().zip(l) {
+                *c -= l * f;
             }
         }
     }
@@ -1795,6 +1888,53 @@ mod tests {
             values[at] += v;
         }
         (pattern, values)
+    }
+
+    /// The tiled contribution-block update gives the column-by-column update's numbers for
+    /// every block shape (tiles whole, shifted back at the edges, blocks narrower than a
+    /// tile), with some `W` entries zero, and leaves the entries above the block's diagonal
+    /// alone; the AVX2 and baseline copies alike.
+    #[test]
+    fn tiled_schur_update_matches_the_column_update() {
+        let mut next = pseudo_random();
+        for nc in 1..=13 {
+            for nfs in 1..=5 {
+                for ne in 1..=nfs {
+                    let nf = nfs + nc;
+                    let front: Vec<f64> = (0..nf * nf).map(|_| next()).collect();
+                    let work: Vec<f64> = (0..nc * ne)
+                        .map(|i| if i % 5 == 3 { 0.0 } else { next() })
+                        .collect();
+                    let run = |tiled: bool| {
+                        let mut f = front.clone();
+                        let (l_part, c_part) = f.split_at_mut(nfs * nf);
+                        if tiled {
+                            subtract_products(c_part, l_part, &work, nf, nfs, ne);
+                        } else {
+                            subtract_products_columns(c_part, l_part, &work, nf, nfs, ne);
+                        }
+                        f
+                    };
+                    let expected = run(false);
+                    let dispatched = run(true);
+                    let baseline = super::super::vector_width::with_baseline(|| run(true));
+                    for got in [&dispatched, &baseline] {
+                        for (i, (g, e)) in got.iter().zip(&expected).enumerate() {
+                            let (row, col) = (i % nf, i / nf);
+                            let shape = format!("nc {nc} nfs {nfs} ne {ne} entry ({row}, {col})");
+                            if col >= nfs && row < col {
+                                assert_eq!(g.to_bits(), front[i].to_bits(), "{shape}");
+                            } else {
+                                assert!(
+                                    g == e && (g.to_bits() == e.to_bits() || *g == 0.0),
+                                    "{shape}"
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// The dense kernels' AVX2 copies compute the baseline's bits: a factorization and solve
