@@ -194,11 +194,16 @@ pub enum LinearSolverKind {
 }
 
 /// Ruiz sweeps used by the scaled kinds of [`LinearSolverKind`]. Each sweep takes roughly the
-/// square root of the remaining imbalance of the row norms, so three bring a spread of 1e9
-/// down to about 13 -- enough for a relative pivot threshold. Measured against 10 sweeps:
-/// the same iterations and optima on the jump (rigid, hybrid, the paper's spring, knee
-/// backward) and the HS set, 9.5 % fewer instructions for the hybrid solve.
-pub const RUIZ_SWEEPS: usize = 3;
+/// square root of the remaining imbalance of the row norms, so two bring a spread of 1e9
+/// down to about 180 -- enough for the relative pivot threshold of 1e-8. Measured against
+/// 10 sweeps (5eea8f9): three gave the same iterations and optima on the jump (rigid,
+/// hybrid, the paper's spring, knee backward) and the HS set. Two against three (9f90270):
+/// the same iterations on those four jumps and on all 53 HS problems, the same optima in
+/// every run of `spinejump paper --variants all` (19 147 against 19 212 iterations over all
+/// its starts) and the factorization of the hybrid's 100th KKT matrix 0.90 × as long
+/// (one thread, the two alternating, median of 2 000 each). One sweep: 0.86 ×, but HS061
+/// took 16 iterations instead of 11 and the study's starts 1.3 % more in all.
+pub const RUIZ_SWEEPS: usize = 2;
 
 impl LinearSolverKind {
     /// A fresh solver of this kind with the given fill-reducing ordering (the multifrontal
