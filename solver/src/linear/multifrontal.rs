@@ -162,12 +162,15 @@ struct Symbolic {
     /// Per row (caller's numbering): the task whose fronts eliminate it, or
     /// [`super::SEPARATOR`] for the top's (see [`LinearSolver::row_parts`]).
     row_part: Vec<u8>,
-    /// The lower triangle of the permuted matrix by column: rows `a_row[a_ptr[j]..]` and
-    /// the positions of their values in the caller's value array (32 bits: read at every
+    /// The lower triangle of the permuted matrix by column `j`, entries `a_ptr[j]..a_ptr[j+1]`:
+    /// each one's row as its position in the front of `j`'s supernode not counting the
+    /// delayed pivots that come first (the supernode's columns, then its off-diagonal
+    /// rows; fixed by the symbolic structure, so a factorization need not look rows up),
+    /// and the position of its value in the caller's value array (32 bits: read at every
     /// factorization, half the memory traffic of `usize`; [`Symbolic::new`] checks that
     /// the dimension and the number of entries fit).
     a_ptr: Vec<usize>,
-    a_row: Vec<u32>,
+    a_local: Vec<u32>,
     a_src: Vec<u32>,
 }
 
@@ -704,21 +707,29 @@ impl Symbolic {
             a_src[next[col]] = k as u32;
             next[col] += 1;
         }
-        // Every entry must fall inside its supernode's front (checks the conventions above).
+        // Every entry must fall inside its supernode's front (checks the conventions above);
+        // its row becomes its position there.
         let mut mark = vec![usize::MAX; n];
+        let mut local = vec![0u32; n];
+        let mut a_local = vec![0u32; nnz];
         for s in 0..ns {
-            for r in &sn_rows[sn_row_ptr[s]..sn_row_ptr[s + 1]] {
-                mark[*r] = s;
+            let (b, e) = (sn_begin[s], sn_begin[s + 1]);
+            let front_rows =
+                (b..e).chain(sn_rows[sn_row_ptr[s]..sn_row_ptr[s + 1]].iter().copied());
+            for (p, r) in front_rows.enumerate() {
+                mark[r] = s;
+                // Below 2³² (a front's rows are distinct rows of the matrix).
+                local[r] = p as u32;
             }
-            mark[sn_begin[s]..sn_begin[s + 1]].fill(s);
-            for c in sn_begin[s]..sn_begin[s + 1] {
-                for &r in &a_row[a_ptr[c]..a_ptr[c + 1]] {
-                    let r = r as usize;
+            for c in b..e {
+                for k in a_ptr[c]..a_ptr[c + 1] {
+                    let r = a_row[k] as usize;
                     if mark[r] != s {
                         return Err(analysis(format!(
                             "entry ({r}, {c}) outside the structure of supernode {s}"
                         )));
                     }
+                    a_local[k] = local[r];
                 }
             }
         }
@@ -737,7 +748,7 @@ impl Symbolic {
             top_plan: schedule.top_plan,
             row_part,
             a_ptr,
-            a_row,
+            a_local,
             a_src,
         })
     }
@@ -1226,6 +1237,7 @@ impl Sequence {
         all_rows.extend(b..e);
         let rows = &all_rows[first_row..];
         let nfs = rows.len();
+        let delayed = nfs - (e - b);
         all_rows.extend_from_slice(&sym.sn_rows[sym.sn_row_ptr[s]..sym.sn_row_ptr[s + 1]]);
         let rows = &all_rows[first_row..];
         let nf = rows.len();
@@ -1250,7 +1262,7 @@ impl Sequence {
                 front[c * nf + c..(c + 1) * nf].fill(0.0);
             }
         }
-        add_original_entries(front, nf, pos, sym, b..e, values);
+        add_original_entries(front, nf, delayed, sym, b..e, values);
         // Extend-add of the children's contribution blocks into the lower triangle.
         // A child's rows map to increasing positions of the parent (its delayed pivots into
         // the parent's delayed block in order, the rest ascending like the parent's rows), so
@@ -1303,23 +1315,25 @@ impl Sequence {
     }
 }
 
-/// Adds the original entries of the columns `cols` (permuted numbering) to the lower
-/// triangle of the `nf × nf` `front`, whose rows are at `pos` of their global indices.
+/// Adds the original entries of the supernode's columns `cols` (permuted numbering) to the
+/// lower triangle of the `nf × nf` `front`, whose first `delayed` rows are pivots delayed
+/// by its children and whose other rows are in the order of [`Symbolic::a_local`].
 /// (The loops over slices handed in as arguments keep the compiler from reloading the
 /// vectors' headers at every entry, as it must through `&mut self`.)
 fn add_original_entries(
     front: &mut [f64],
     nf: usize,
-    pos: &[usize],
+    delayed: usize,
     sym: &Symbolic,
     cols: Range<usize>,
     values: &[f64],
 ) {
+    let first = cols.start;
     for c in cols {
-        let column = &mut front[pos[c] * nf..];
+        let column = &mut front[(delayed + c - first) * nf + delayed..];
         let range = sym.a_ptr[c]..sym.a_ptr[c + 1];
-        for (&row, &src) in sym.a_row[range.clone()].iter().zip(&sym.a_src[range]) {
-            column[pos[row as usize]] += values[src as usize];
+        for (&row, &src) in sym.a_local[range.clone()].iter().zip(&sym.a_src[range]) {
+            column[row as usize] += values[src as usize];
         }
     }
 }
