@@ -206,14 +206,6 @@ pub fn solve_with_ipopt(problem: &dyn Problem, settings: &Settings) -> Solution 
         ("acceptable_iter", (settings.acceptable_iter as i32).into()),
         ("mu_init", settings.mu_init.into()),
         (
-            "min_refinement_steps",
-            (settings.min_refinement_steps.min(i32::MAX as usize) as i32).into(),
-        ),
-        (
-            "max_refinement_steps",
-            (settings.max_refinement_steps.min(i32::MAX as usize) as i32).into(),
-        ),
-        (
             "mu_strategy",
             if settings.mu_strategy == MuStrategy::Adaptive {
                 "adaptive"
