@@ -20,7 +20,8 @@
 //! parent front inside the contribution block. A root front has nothing left to delay to;
 //! when no candidate passes there, the Bunch–Kaufman rule (α = (1+√17)/8) picks a pivot, which
 //! always exists unless the remaining matrix has a zero column. The Schur complement of the
-//! contribution block is one dense product (faer's triangular `matmul`).
+//! contribution block is one dense update after the front's pivots (in register tiles, see
+//! [`subtract_products`]; faer's triangular `matmul` for very large blocks).
 //!
 //! The inertia is counted from the 1×1 and 2×2 blocks of `D` (Sylvester). A fully summed
 //! column that is exactly zero, a pivot below [`ZERO_PIVOT`] in magnitude, or a non-finite
