@@ -249,7 +249,7 @@ pub struct SolverConfig {
     /// are taken while the residual ratio stays above 1e-10 (at most 10). Default 0: on the
     /// jump's KKT matrices the unrefined residual ratio is about 1e-14, the obligatory step
     /// doubled the solves' time and left the iterations and optima as they were (README,
-    /// "Speed").
+    /// "Benchmarks").
     pub min_refinement_steps: usize,
 }
 

@@ -1425,7 +1425,6 @@ const TILE: usize = 4;
 /// on and on or below the diagonal are written back, so that a tile may overlap entries
 /// already updated (they are recomputed and dropped).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn subtract_tile(
     c_part: &mut [f64],
     l_part: &[f64],
