@@ -1423,7 +1423,8 @@ const TILE: usize = 4;
 /// entries form independent chains of subtractions, where a column at a time made one short
 /// loop per pivot. Only the entries in columns from `col_from` on, in rows from `row_from`
 /// on and on or below the diagonal are written back, so that a tile may overlap entries
-/// already updated (they are recomputed and dropped).
+/// already updated (they are recomputed and dropped). A tile on the diagonal also computes
+/// with the stale values above it, which are never written back nor read elsewhere.
 #[inline(always)]
 fn subtract_tile(
     c_part: &mut [f64],
