@@ -37,27 +37,45 @@ pub(crate) fn paired_amd_order(
             }
         }
     }
-    // Neighbour lists with magnitudes, both triangles.
-    let mut adj: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
+    // Neighbour lists with magnitudes, both triangles, in one array (row `i`'s at
+    // `adj[adj_ptr[i]..adj_ptr[i + 1]]`, in the order the entries are met column by column).
+    let nonzero_off = |j: usize, k: usize| pattern.row_idx[k] != j && values[k] != 0.0;
+    let mut adj_ptr = vec![0usize; n + 1];
     for j in 0..n {
         for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
-            let i = pattern.row_idx[k];
-            if i != j && values[k] != 0.0 {
-                adj[i].push((j, values[k].abs()));
-                adj[j].push((i, values[k].abs()));
+            if nonzero_off(j, k) {
+                adj_ptr[pattern.row_idx[k] + 1] += 1;
+                adj_ptr[j + 1] += 1;
             }
         }
     }
+    for i in 0..n {
+        adj_ptr[i + 1] += adj_ptr[i];
+    }
+    let mut adj = vec![(0usize, 0.0f64); adj_ptr[n]];
+    let mut next = adj_ptr.clone();
+    for j in 0..n {
+        for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
+            if nonzero_off(j, k) {
+                let i = pattern.row_idx[k];
+                adj[next[i]] = (j, values[k].abs());
+                next[i] += 1;
+                adj[next[j]] = (i, values[k].abs());
+                next[j] += 1;
+            }
+        }
+    }
+    let neighbours = |i: usize| &adj[adj_ptr[i]..adj_ptr[i + 1]];
     let weak = |i: usize| off_max[i] > 0.0 && diag[i] <= u * off_max[i];
     let mut mate = vec![usize::MAX; n];
     // Rows with fewer neighbours first: they have fewer partners to choose from.
     let mut order: Vec<usize> = (0..n).filter(|&i| weak(i)).collect();
-    order.sort_by_key(|&i| adj[i].len());
+    order.sort_by_key(|&i| neighbours(i).len());
     for i in order {
         if mate[i] != usize::MAX {
             continue;
         }
-        let best = adj[i]
+        let best = neighbours(i)
             .iter()
             .filter(|(j, _)| mate[*j] == usize::MAX)
             .max_by(|a, b| a.1.total_cmp(&b.1));
@@ -88,22 +106,43 @@ pub(crate) fn paired_amd_order(
             members.push([i, usize::MAX]);
         }
     }
+    // The compressed graph's lower triangle by column, sorted and without duplicates.
     let nc = members.len();
-    let mut cols: Vec<Vec<usize>> = vec![Vec::new(); nc];
-    for j in 0..n {
-        for &i in &pattern.row_idx[pattern.col_ptr[j]..pattern.col_ptr[j + 1]] {
-            let (a, b) = (vertex[i], vertex[j]);
-            if a != b {
-                cols[a.max(b)].push(a.min(b));
+    let vertex = &vertex;
+    let edges = || {
+        (0..n).flat_map(move |j| {
+            pattern.row_idx[pattern.col_ptr[j]..pattern.col_ptr[j + 1]]
+                .iter()
+                .map(move |&i| (vertex[i], vertex[j]))
+                .filter(|(a, b)| a != b)
+                .map(|(a, b)| (a.max(b), a.min(b)))
+        })
+    };
+    let mut start = vec![0usize; nc + 1];
+    for (c, _) in edges() {
+        start[c + 1] += 1;
+    }
+    for c in 0..nc {
+        start[c + 1] += start[c];
+    }
+    let mut entries = vec![0usize; start[nc]];
+    let mut next = start.clone();
+    for (c, r) in edges() {
+        entries[next[c]] = r;
+        next[c] += 1;
+    }
+    let mut col_ptr = Vec::with_capacity(nc + 1);
+    col_ptr.push(0);
+    let mut row_idx = Vec::with_capacity(entries.len());
+    for c in 0..nc {
+        let column = &mut entries[start[c]..start[c + 1]];
+        column.sort_unstable();
+        let first = row_idx.len();
+        for &r in column.iter() {
+            if row_idx.len() == first || row_idx.last() != Some(&r) {
+                row_idx.push(r);
             }
         }
-    }
-    let mut col_ptr = vec![0usize];
-    let mut row_idx = Vec::new();
-    for c in &mut cols {
-        c.sort_unstable();
-        c.dedup();
-        row_idx.extend_from_slice(c);
         col_ptr.push(row_idx.len());
     }
     let graph = SymbolicSparseColMatRef::new_checked(nc, nc, &col_ptr, None, &row_idx);
