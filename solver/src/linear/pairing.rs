@@ -39,32 +39,16 @@ pub(crate) fn paired_amd_order(
     }
     // Neighbour lists with magnitudes, both triangles, in one array (row `i`'s at
     // `adj[adj_ptr[i]..adj_ptr[i + 1]]`, in the order the entries are met column by column).
-    let nonzero_off = |j: usize, k: usize| pattern.row_idx[k] != j && values[k] != 0.0;
-    let mut adj_ptr = vec![0usize; n + 1];
-    for j in 0..n {
-        for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
-            if nonzero_off(j, k) {
-                adj_ptr[pattern.row_idx[k] + 1] += 1;
-                adj_ptr[j + 1] += 1;
-            }
-        }
-    }
-    for i in 0..n {
-        adj_ptr[i + 1] += adj_ptr[i];
-    }
-    let mut adj = vec![(0usize, 0.0f64); adj_ptr[n]];
-    let mut next = adj_ptr.clone();
-    for j in 0..n {
-        for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
-            if nonzero_off(j, k) {
-                let i = pattern.row_idx[k];
-                adj[next[i]] = (j, values[k].abs());
-                next[i] += 1;
-                adj[next[j]] = (i, values[k].abs());
-                next[j] += 1;
-            }
-        }
-    }
+    let (adj_ptr, adj) = grouped(n, || {
+        (0..n).flat_map(move |j| {
+            (pattern.col_ptr[j]..pattern.col_ptr[j + 1])
+                .filter(move |&k| pattern.row_idx[k] != j && values[k] != 0.0)
+                .flat_map(move |k| {
+                    let (i, a) = (pattern.row_idx[k], values[k].abs());
+                    [(i, (j, a)), (j, (i, a))]
+                })
+        })
+    });
     let neighbours = |i: usize| &adj[adj_ptr[i]..adj_ptr[i + 1]];
     let weak = |i: usize| off_max[i] > 0.0 && diag[i] <= u * off_max[i];
     let mut mate = vec![usize::MAX; n];
@@ -118,19 +102,7 @@ pub(crate) fn paired_amd_order(
                 .map(|(a, b)| (a.max(b), a.min(b)))
         })
     };
-    let mut start = vec![0usize; nc + 1];
-    for (c, _) in edges() {
-        start[c + 1] += 1;
-    }
-    for c in 0..nc {
-        start[c + 1] += start[c];
-    }
-    let mut entries = vec![0usize; start[nc]];
-    let mut next = start.clone();
-    for (c, r) in edges() {
-        entries[next[c]] = r;
-        next[c] += 1;
-    }
+    let (start, mut entries) = grouped(nc, edges);
     let mut col_ptr = Vec::with_capacity(nc + 1);
     col_ptr.push(0);
     let mut row_idx = Vec::with_capacity(entries.len());
@@ -167,4 +139,41 @@ pub(crate) fn paired_amd_order(
         }
     }
     Ok(fwd)
+}
+
+/// The `(key, value)` pairs `pairs()` yields (it is called twice: to count, then to fill),
+/// grouped by key in `0..n`, in the order yielded within a key (a stable counting sort):
+/// key `k`'s values are `values[start[k]..start[k + 1]]` of the returned `(start, values)`.
+fn grouped<T: Copy + Default, I: Iterator<Item = (usize, T)>>(
+    n: usize,
+    pairs: impl Fn() -> I,
+) -> (Vec<usize>, Vec<T>) {
+    let mut start = vec![0usize; n + 1];
+    for (k, _) in pairs() {
+        start[k + 1] += 1;
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    let mut values = vec![T::default(); start[n]];
+    let mut next = start.clone();
+    for (k, v) in pairs() {
+        values[next[k]] = v;
+        next[k] += 1;
+    }
+    (start, values)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::grouped;
+
+    /// Values land in their key's group, in the order yielded; empty keys get empty groups.
+    #[test]
+    fn grouping_is_a_stable_counting_sort() {
+        let pairs = [(2, 'a'), (0, 'b'), (2, 'c'), (3, 'd'), (0, 'e'), (2, 'f')];
+        let (start, values) = grouped(5, || pairs.iter().copied());
+        assert_eq!(start, [0, 2, 2, 5, 6, 6]);
+        assert_eq!(values, ['b', 'e', 'a', 'c', 'f', 'd']);
+    }
 }
