@@ -105,7 +105,8 @@ fn the_revolute_model_runs_and_the_checker_passes() {
     assert!((s.d - 2.0 * s.vx * s.vz / 9.81).abs() < 1e-9);
     // Solved, without the 1 700-iteration creep that the filter's entries from before the
     // restoration phase forced before IPOPT's filter reset (1 913 iterations then; 231 with
-    // it at the commit that added it).
+    // it at the commit that added it; since cc92acb the solves' rounding takes a path without
+    // the restoration phase, 167 iterations, and the reset is tested on HS065).
     assert_eq!(s.status, "Solved");
     assert!(s.iterations < 600, "{} iterations", s.iterations);
 }

@@ -1032,9 +1032,7 @@ fn run(
                         Some(false)
                     } else {
                         let judgement = judge(theta_t, phi_t, alpha, &filter);
-                        if reset.observe(judgement, &mut filter, s) {
-                            ctx.filter_resets += 1;
-                        }
+                        ctx.filter_resets += usize::from(reset.observe(judgement, &mut filter, s));
                         judgement.accepted()
                     };
                     if let Some(augment) = verdict {
@@ -1084,9 +1082,8 @@ fn run(
                             let theta_soc = norm1(&sev.c);
                             let phi_soc = barrier.phi(sev.f, &w_soc, mu).unwrap_or(f64::NAN);
                             let judgement = judge(theta_soc, phi_soc, alpha_soc, &filter);
-                            if reset.observe(judgement, &mut filter, s) {
-                                ctx.filter_resets += 1;
-                            }
+                            ctx.filter_resets +=
+                                usize::from(reset.observe(judgement, &mut filter, s));
                             if let Some(augment) = judgement.accepted() {
                                 if phi_soc.is_finite() {
                                     phi_known = Some((sev.f, mu, phi_soc, w_soc.clone()));
