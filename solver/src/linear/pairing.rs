@@ -39,15 +39,17 @@ pub(crate) fn paired_amd_order(
     }
     // Neighbour lists with magnitudes, both triangles, in one array (row `i`'s at
     // `adj[adj_ptr[i]..adj_ptr[i + 1]]`, in the order the entries are met column by column).
-    let (adj_ptr, adj) = grouped(n, || {
-        (0..n).flat_map(move |j| {
-            (pattern.col_ptr[j]..pattern.col_ptr[j + 1])
-                .filter(move |&k| pattern.row_idx[k] != j && values[k] != 0.0)
-                .flat_map(move |k| {
-                    let (i, a) = (pattern.row_idx[k], values[k].abs());
-                    [(i, (j, a)), (j, (i, a))]
-                })
-        })
+    let (adj_ptr, adj) = grouped(n, |g| {
+        for j in 0..n {
+            for k in pattern.col_ptr[j]..pattern.col_ptr[j + 1] {
+                let i = pattern.row_idx[k];
+                if i != j && values[k] != 0.0 {
+                    let a = values[k].abs();
+                    g.push(i, (j, a));
+                    g.push(j, (i, a));
+                }
+            }
+        }
     });
     let neighbours = |i: usize| &adj[adj_ptr[i]..adj_ptr[i + 1]];
     let weak = |i: usize| off_max[i] > 0.0 && diag[i] <= u * off_max[i];
@@ -92,17 +94,16 @@ pub(crate) fn paired_amd_order(
     }
     // The compressed graph's lower triangle by column, sorted and without duplicates.
     let nc = members.len();
-    let vertex = &vertex;
-    let edges = || {
-        (0..n).flat_map(move |j| {
-            pattern.row_idx[pattern.col_ptr[j]..pattern.col_ptr[j + 1]]
-                .iter()
-                .map(move |&i| (vertex[i], vertex[j]))
-                .filter(|(a, b)| a != b)
-                .map(|(a, b)| (a.max(b), a.min(b)))
-        })
-    };
-    let (start, mut entries) = grouped(nc, edges);
+    let (start, mut entries) = grouped(nc, |g| {
+        for j in 0..n {
+            for &i in &pattern.row_idx[pattern.col_ptr[j]..pattern.col_ptr[j + 1]] {
+                let (a, b) = (vertex[i], vertex[j]);
+                if a != b {
+                    g.push(a.max(b), a.min(b));
+                }
+            }
+        }
+    });
     let mut col_ptr = Vec::with_capacity(nc + 1);
     col_ptr.push(0);
     let mut row_idx = Vec::with_capacity(entries.len());
@@ -141,27 +142,45 @@ pub(crate) fn paired_amd_order(
     Ok(fwd)
 }
 
-/// The `(key, value)` pairs `pairs()` yields (it is called twice: to count, then to fill),
-/// grouped by key in `0..n`, in the order yielded within a key (a stable counting sort):
-/// key `k`'s values are `values[start[k]..start[k + 1]]` of the returned `(start, values)`.
-fn grouped<T: Copy + Default, I: Iterator<Item = (usize, T)>>(
-    n: usize,
-    pairs: impl Fn() -> I,
-) -> (Vec<usize>, Vec<T>) {
-    let mut start = vec![0usize; n + 1];
-    for (k, _) in pairs() {
-        start[k + 1] += 1;
-    }
+/// The `(key, value)` pairs that `pairs` pushes into its [`Grouping`] (it is called twice:
+/// to count, then to fill), grouped by key in `0..n`, in the order pushed within a key (a
+/// stable counting sort): key `k`'s values are `values[start[k]..start[k + 1]]` of the
+/// returned `(start, values)`.
+fn grouped<T: Copy + Default>(n: usize, pairs: impl Fn(&mut Grouping<T>)) -> (Vec<usize>, Vec<T>) {
+    let mut g = Grouping {
+        start: vec![0usize; n + 1],
+        next: Vec::new(),
+        values: Vec::new(),
+    };
+    pairs(&mut g);
     for k in 0..n {
-        start[k + 1] += start[k];
+        g.start[k + 1] += g.start[k];
     }
-    let mut values = vec![T::default(); start[n]];
-    let mut next = start.clone();
-    for (k, v) in pairs() {
-        values[next[k]] = v;
-        next[k] += 1;
+    g.values = vec![T::default(); g.start[n]];
+    g.next = g.start.clone();
+    pairs(&mut g);
+    (g.start, g.values)
+}
+
+/// The sink of [`grouped`]'s pairs: its first pass counts them per key, its second places
+/// them (plain loops pushing into it compile to far less than chained iterators).
+struct Grouping<T> {
+    /// Per key: the count (first pass, shifted by one), then the group's first position.
+    start: Vec<usize>,
+    /// Per key: the next free position (second pass; empty in the first).
+    next: Vec<usize>,
+    values: Vec<T>,
+}
+
+impl<T> Grouping<T> {
+    fn push(&mut self, key: usize, value: T) {
+        if self.next.is_empty() {
+            self.start[key + 1] += 1;
+        } else {
+            self.values[self.next[key]] = value;
+            self.next[key] += 1;
+        }
     }
-    (start, values)
 }
 
 #[cfg(test)]
@@ -172,7 +191,11 @@ mod tests {
     #[test]
     fn grouping_is_a_stable_counting_sort() {
         let pairs = [(2, 'a'), (0, 'b'), (2, 'c'), (3, 'd'), (0, 'e'), (2, 'f')];
-        let (start, values) = grouped(5, || pairs.iter().copied());
+        let (start, values) = grouped(5, |g| {
+            for &(k, v) in &pairs {
+                g.push(k, v);
+            }
+        });
         assert_eq!(start, [0, 2, 2, 5, 6, 6]);
         assert_eq!(values, ['b', 'e', 'a', 'c', 'f', 'd']);
     }
