@@ -1702,7 +1702,7 @@ impl Numeric {
             let _ = run_tasks(worker, &mut self.tasks, |t, ws| {
                 ws.y.resize(sym.n, 0.0);
                 let own = &subtrees[sym.task_subtrees[t].clone()];
-                for &g in own.iter().flat_map(|f| &f.own_rows) {
+                for g in eliminated_rows(own) {
                     ws.y[g] = x[g];
                 }
                 for &g in &ws.top_rows {
@@ -1715,7 +1715,7 @@ impl Numeric {
             });
         }
         for (ws, range) in self.tasks.iter().zip(&sym.task_subtrees) {
-            for &g in subtrees[range.clone()].iter().flat_map(|f| &f.own_rows) {
+            for g in eliminated_rows(&subtrees[range.clone()]) {
                 x[g] = ws.y[g];
             }
             for &g in &ws.top_rows {
@@ -1729,7 +1729,7 @@ impl Numeric {
             let x = &*x;
             let _ = run_tasks(worker, &mut self.tasks, |t, ws| {
                 let own = &subtrees[sym.task_subtrees[t].clone()];
-                for &g in own.iter().flat_map(|f| &f.own_rows).chain(&ws.top_rows) {
+                for g in eliminated_rows(own).chain(ws.top_rows.iter().copied()) {
                     ws.y[g] = x[g];
                 }
                 for factors in own.iter().rev() {
@@ -1739,7 +1739,7 @@ impl Numeric {
             });
         }
         for (ws, range) in self.tasks.iter().zip(&sym.task_subtrees) {
-            for &g in subtrees[range.clone()].iter().flat_map(|f| &f.own_rows) {
+            for g in eliminated_rows(&subtrees[range.clone()]) {
                 x[g] = ws.y[g];
             }
         }
@@ -1747,6 +1747,11 @@ impl Numeric {
             rhs[old] = x[new];
         }
     }
+}
+
+/// The rows that the fronts of `subtrees` (one task's) eliminate, subtree after subtree.
+fn eliminated_rows<'a>(subtrees: &'a [&'a Sequence]) -> impl Iterator<Item = usize> + 'a {
+    subtrees.iter().flat_map(|f| f.own_rows.iter().copied())
 }
 
 /// A block of a front's `D`: a 1×1 pivot `d` at `k`, or the 2×2 pivot
