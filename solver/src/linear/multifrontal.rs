@@ -1425,8 +1425,16 @@ const TILE: usize = 4;
 /// on and on or below the diagonal are written back, so that a tile may overlap entries
 /// already updated (they are recomputed and dropped). A tile on the diagonal also computes
 /// with the stale values above it, which are never written back nor read elsewhere.
+///
+/// # Safety
+/// `c_part` holds the block's `nc` columns of `nf` entries (`nc = nf − nfs`), `l_part` at
+/// least `ne` columns of `nf`, `work` the `nc × ne` entries of `W`, and `q0, i0 ≤ nc − TILE`,
+/// `q0 ≤ col_from`, `i0 ≤ row_from`: every access is then inside the slices.
+/// [`subtract_products`] asserts the lengths once per block; checked indexing here, per
+/// tile and pivot, took more instructions than the arithmetic (most tiles have one to
+/// three pivots).
 #[inline(always)]
-fn subtract_tile(
+unsafe fn subtract_tile(
     c_part: &mut [f64],
     l_part: &[f64],
     work: &[f64],
@@ -1434,20 +1442,20 @@ fn subtract_tile(
     (q0, i0): (usize, usize),
     (col_from, row_from): (usize, usize),
 ) {
+    debug_assert!(q0 + TILE <= nf - nfs && i0 + TILE <= nf - nfs);
+    debug_assert!(q0 <= col_from && i0 <= row_from);
     let nc = nf - nfs;
+    // Column `j` of the tile at `c + j nf`; pivot `k`'s entries of `W` at `w + k nc` and of
+    // `L₂` at `l + k nf`.
+    let c = c_part.as_mut_ptr().add(q0 * nf + nfs + i0);
+    let (w, l) = (work.as_ptr().add(q0), l_part.as_ptr().add(nfs + i0));
     let mut acc = [[0.0f64; TILE]; TILE];
     for (j, a) in acc.iter_mut().enumerate() {
-        *a = c_part[(q0 + j) * nf + nfs + i0..][..TILE]
-            .try_into()
-            .unwrap();
+        *a = c.add(j * nf).cast::<[f64; TILE]>().read();
     }
-    // Pivot `k`'s entries: `W` at `q0 + k nc`, `L₂` at `k nf + nfs + i0` (chunks of at
-    // least `TILE` entries: `q0, i0 ≤ nc − TILE` and `ne ≤ nfs`).
-    let w_rows = work[q0..].chunks(nc);
-    let l_rows = l_part[nfs + i0..].chunks(nf);
-    for (w, l) in w_rows.zip(l_rows).take(ne) {
-        let f: [f64; TILE] = w[..TILE].try_into().unwrap();
-        let l: [f64; TILE] = l[..TILE].try_into().unwrap();
+    for k in 0..ne {
+        let f = w.add(k * nc).cast::<[f64; TILE]>().read();
+        let l = l.add(k * nf).cast::<[f64; TILE]>().read();
         for (a, f) in acc.iter_mut().zip(f) {
             for (a, l) in a.iter_mut().zip(l) {
                 *a -= l * f;
@@ -1455,14 +1463,14 @@ fn subtract_tile(
         }
     }
     for (j, a) in acc.iter().enumerate().skip(col_from - q0) {
-        let col: &mut [f64; TILE] = (&mut c_part[(q0 + j) * nf + nfs + i0..][..TILE])
-            .try_into()
-            .unwrap();
+        let col = c.add(j * nf);
         let first = (row_from.max(q0 + j) - i0).min(TILE);
         if first == 0 {
-            *col = *a;
+            col.cast::<[f64; TILE]>().write(*a);
         } else {
-            col[first..].copy_from_slice(&a[first..]);
+            for (r, &v) in a.iter().enumerate().skip(first) {
+                col.add(r).write(v);
+            }
         }
     }
 }
@@ -1490,17 +1498,23 @@ with_avx2! {
             subtract_products_columns(c_part, l_part, work, nf, nfs, ne);
             return;
         }
+        // The lengths `subtract_tile` relies on (its offsets stay below them).
+        assert!(c_part.len() >= nc * nf && l_part.len() >= ne * nf && work.len() >= nc * ne);
         let dims = (nf, nfs, ne);
         let mut col_from = 0;
         while col_from < nc {
             let q0 = col_from.min(nc - TILE);
             let mut i0 = q0;
             while i0 + TILE <= nc {
-                subtract_tile(c_part, l_part, work, dims, (q0, i0), (col_from, i0));
+                // SAFETY: lengths asserted above; `q0, i0 ≤ nc − TILE`, `q0 ≤ col_from`.
+                unsafe { subtract_tile(c_part, l_part, work, dims, (q0, i0), (col_from, i0)) };
                 i0 += TILE;
             }
             if i0 < nc {
-                subtract_tile(c_part, l_part, work, dims, (q0, nc - TILE), (col_from, i0));
+                // SAFETY: as above, with `nc − TILE < i0`.
+                unsafe {
+                    subtract_tile(c_part, l_part, work, dims, (q0, nc - TILE), (col_from, i0))
+                };
             }
             col_from = q0 + TILE;
         }
