@@ -873,7 +873,9 @@ fn threshold_test(front: &[f64], nf: usize, nfs: usize, k: usize, j: usize, u: f
     let col = &front[j * nf..(j + 1) * nf];
     // The 1×1 test needs only the column's largest off-diagonal magnitude (one vectorized
     // scan); with the default threshold nearly every candidate passes it.
-    let gamma = max_abs(&col[k..j]).max(max_abs(&col[j + 1..]));
+    // (A fresh candidate, `j = k`, has nothing above it: no call for the empty part.)
+    let above = if j > k { max_abs(&col[k..j]) } else { 0.0 };
+    let gamma = above.max(max_abs(&col[j + 1..]));
     let ajj = col[j].abs();
     if gamma == 0.0 && ajj == 0.0 {
         return Test::ZeroColumn;
@@ -1344,14 +1346,21 @@ with_avx2! {
     /// its rows at the increasing positions `local` of the parent) to the parent's `front`.
     fn extend_add(front: &mut [f64], nf: usize, local: &[usize], values: &[f64]) {
         let m = local.len();
-        let mut values = values;
-        for q in 0..m {
-            let (column, rest) = values.split_at(m - q);
-            let target = &mut front[local[q] * nf..];
-            for (&lp, v) in local[q..].iter().zip(column) {
-                target[lp] += v;
+        // The positions increase, so all are below `nf` if the last is; then every target
+        // `local[q] nf + local[i]` is inside the `nf × nf` front. Checked once here: a
+        // check per entry took about as many instructions as the additions.
+        assert!(local.last().is_none_or(|&p| p < nf) && front.len() >= nf * nf);
+        assert!(values.len() >= m * (m + 1) / 2);
+        debug_assert!(local.windows(2).all(|w| w[0] < w[1]));
+        let (front, values) = (front.as_mut_ptr(), values.as_ptr());
+        let mut v = 0;
+        for (q, &lq) in local.iter().enumerate() {
+            let target = lq * nf;
+            for &lp in &local[q..] {
+                // SAFETY: `target + lp < nf²` and `v < m (m + 1) / 2` (asserted above).
+                unsafe { *front.add(target + lp) += *values.add(v) };
+                v += 1;
             }
-            values = rest;
         }
     }
 }
