@@ -1346,12 +1346,12 @@ with_avx2! {
     /// its rows at the increasing positions `local` of the parent) to the parent's `front`.
     fn extend_add(front: &mut [f64], nf: usize, local: &[usize], values: &[f64]) {
         let m = local.len();
-        // The positions increase, so all are below `nf` if the last is; then every target
-        // `local[q] nf + local[i]` is inside the `nf × nf` front. Checked once here: a
-        // check per entry took about as many instructions as the additions.
-        assert!(local.last().is_none_or(|&p| p < nf) && front.len() >= nf * nf);
+        // Every target `local[q] nf + local[i]` is inside the `nf × nf` front when every
+        // position is below `nf`: checked once per position here (`m` comparisons) rather
+        // than per entry (`m (m + 1) / 2`), which took about as many instructions as the
+        // additions.
+        assert!(local.iter().all(|&p| p < nf) && front.len() >= nf * nf);
         assert!(values.len() >= m * (m + 1) / 2);
-        debug_assert!(local.windows(2).all(|w| w[0] < w[1]));
         let (front, values) = (front.as_mut_ptr(), values.as_ptr());
         let mut v = 0;
         for (q, &lq) in local.iter().enumerate() {
