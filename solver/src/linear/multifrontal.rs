@@ -763,101 +763,108 @@ enum Pivot {
     None,
 }
 
-/// Dense partial LDLᵀ of the `nfs` fully summed columns of the `nf × nf` column-major
-/// `front` (fully summed block stored in full, the rest in its lower triangle), with
-/// threshold pivoting. Pivots are moved to the leading positions (the same swaps applied to
-/// `rows`); their `L` overwrites the columns, `D` is appended to `diag`/`off`. Returns the
-/// number of eliminated pivots; the remaining fully summed columns are delayed.
-#[allow(clippy::too_many_arguments)]
-fn factor_front(
-    front: &mut [f64],
-    rows: &mut [usize],
-    nf: usize,
-    nfs: usize,
-    u: f64,
-    is_root: bool,
-    diag: &mut Vec<f64>,
-    off: &mut Vec<f64>,
-) -> Result<usize, LinearSolverError> {
-    let at = |i: usize, j: usize| i + j * nf;
-    let mut k = 0;
-    // Candidates in `untested..nfs` failed the test at an earlier step; they are retested
-    // only when no fresh candidate passes (their columns change only through updates), which
-    // keeps the search linear in the front size when many pivots must wait.
-    let mut untested = nfs;
-    while k < nfs {
-        untested = untested.max(k);
-        let mut choice = Pivot::None;
-        // Threshold search: fresh candidates first, failures moved behind them.
-        let j = k;
-        while j < untested {
-            match threshold_test(front, nf, nfs, k, j, u) {
-                Test::Pass(p) => {
-                    choice = p;
-                    break;
-                }
-                Test::ZeroColumn => return Err(LinearSolverError::Singular),
-                Test::Fail => {
-                    untested -= 1;
-                    swap_symmetric(front, rows, nf, nfs, j, untested);
-                }
-            }
-        }
-        // Retest the earlier failures, except in a root front, where Bunch–Kaufman then
-        // picks a stable pivot without the search (which would cost a pass over the
-        // remaining block per pivot).
-        if matches!(choice, Pivot::None) && !is_root {
-            for j in untested..nfs {
+with_avx2! {
+    /// Dense partial LDLᵀ of the `nfs` fully summed columns of the `nf × nf` column-major
+    /// `front` (fully summed block stored in full, the rest in its lower triangle), with
+    /// threshold pivoting. Pivots are moved to the leading positions (the same swaps applied to
+    /// `rows`); their `L` overwrites the columns, `D` is appended to `diag`/`off`. Returns the
+    /// number of eliminated pivots; the remaining fully summed columns are delayed.
+    ///
+    /// The AVX2 choice is made once per front here: the pivot search and the eliminations
+    /// (`threshold_test`, `max_abs`, `eliminate_one`, `eliminate_two`, ...) are inlined into
+    /// both copies. Dispatched one by one, their ~15 000 calls per factorization of the
+    /// jump's KKT matrices (most on fronts of a few rows) cost 2.4 % more instructions.
+    #[allow(clippy::too_many_arguments)]
+    fn factor_front(
+        front: &mut [f64],
+        rows: &mut [usize],
+        nf: usize,
+        nfs: usize,
+        u: f64,
+        is_root: bool,
+        diag: &mut Vec<f64>,
+        off: &mut Vec<f64>,
+    ) -> Result<usize, LinearSolverError> {
+        let at = |i: usize, j: usize| i + j * nf;
+        let mut k = 0;
+        // Candidates in `untested..nfs` failed the test at an earlier step; they are retested
+        // only when no fresh candidate passes (their columns change only through updates), which
+        // keeps the search linear in the front size when many pivots must wait.
+        let mut untested = nfs;
+        while k < nfs {
+            untested = untested.max(k);
+            let mut choice = Pivot::None;
+            // Threshold search: fresh candidates first, failures moved behind them.
+            let j = k;
+            while j < untested {
                 match threshold_test(front, nf, nfs, k, j, u) {
                     Test::Pass(p) => {
                         choice = p;
                         break;
                     }
                     Test::ZeroColumn => return Err(LinearSolverError::Singular),
-                    Test::Fail => {}
+                    Test::Fail => {
+                        untested -= 1;
+                        swap_symmetric(front, rows, nf, nfs, j, untested);
+                    }
                 }
             }
-        }
-        if let Pivot::None = choice {
-            if !is_root {
-                break;
-            }
-            choice = bunch_kaufman(front, nf, k);
-        }
-        match choice {
-            Pivot::One(j) => {
-                swap_symmetric(front, rows, nf, nfs, k, j);
-                let d = front[at(k, k)];
-                if d.abs() <= ZERO_PIVOT || !d.is_finite() {
-                    return Err(LinearSolverError::Singular);
+            // Retest the earlier failures, except in a root front, where Bunch–Kaufman then
+            // picks a stable pivot without the search (which would cost a pass over the
+            // remaining block per pivot).
+            if matches!(choice, Pivot::None) && !is_root {
+                for j in untested..nfs {
+                    match threshold_test(front, nf, nfs, k, j, u) {
+                        Test::Pass(p) => {
+                            choice = p;
+                            break;
+                        }
+                        Test::ZeroColumn => return Err(LinearSolverError::Singular),
+                        Test::Fail => {}
+                    }
                 }
-                eliminate_one(front, nf, nfs, k, d);
-                diag.push(d);
-                off.push(0.0);
-                k += 1;
             }
-            Pivot::Two(j, r) => {
-                swap_symmetric(front, rows, nf, nfs, k, j);
-                let r = if r == k { j } else { r };
-                swap_symmetric(front, rows, nf, nfs, k + 1, r);
-                let (a, b, c) = (
-                    front[at(k, k)],
-                    front[at(k + 1, k)],
-                    front[at(k + 1, k + 1)],
-                );
-                let det = a * c - b * b;
-                if det.abs() <= ZERO_PIVOT || !det.is_finite() || b == 0.0 {
-                    return Err(LinearSolverError::Singular);
+            if let Pivot::None = choice {
+                if !is_root {
+                    break;
                 }
-                eliminate_two(front, nf, nfs, k, a, b, c, det);
-                diag.extend_from_slice(&[a, c]);
-                off.extend_from_slice(&[b, 0.0]);
-                k += 2;
+                choice = bunch_kaufman(front, nf, k);
             }
-            Pivot::None => return Err(LinearSolverError::Singular),
+            match choice {
+                Pivot::One(j) => {
+                    swap_symmetric(front, rows, nf, nfs, k, j);
+                    let d = front[at(k, k)];
+                    if d.abs() <= ZERO_PIVOT || !d.is_finite() {
+                        return Err(LinearSolverError::Singular);
+                    }
+                    eliminate_one(front, nf, nfs, k, d);
+                    diag.push(d);
+                    off.push(0.0);
+                    k += 1;
+                }
+                Pivot::Two(j, r) => {
+                    swap_symmetric(front, rows, nf, nfs, k, j);
+                    let r = if r == k { j } else { r };
+                    swap_symmetric(front, rows, nf, nfs, k + 1, r);
+                    let (a, b, c) = (
+                        front[at(k, k)],
+                        front[at(k + 1, k)],
+                        front[at(k + 1, k + 1)],
+                    );
+                    let det = a * c - b * b;
+                    if det.abs() <= ZERO_PIVOT || !det.is_finite() || b == 0.0 {
+                        return Err(LinearSolverError::Singular);
+                    }
+                    eliminate_two(front, nf, nfs, k, a, b, c, det);
+                    diag.extend_from_slice(&[a, c]);
+                    off.extend_from_slice(&[b, 0.0]);
+                    k += 2;
+                }
+                Pivot::None => return Err(LinearSolverError::Singular),
+            }
         }
+        Ok(k)
     }
-    Ok(k)
 }
 
 enum Test {
@@ -869,6 +876,7 @@ enum Test {
 
 /// The threshold tests of candidate `j` at step `k`: 1×1, else 2×2 with its largest fully
 /// summed off-diagonal partner.
+#[inline(always)]
 fn threshold_test(front: &[f64], nf: usize, nfs: usize, k: usize, j: usize, u: f64) -> Test {
     let col = &front[j * nf..(j + 1) * nf];
     // The 1×1 test needs only the column's largest off-diagonal magnitude (one vectorized
@@ -906,32 +914,32 @@ fn threshold_test(front: &[f64], nf: usize, nfs: usize, k: usize, j: usize, u: f
     }
 }
 
-with_avx2! {
-    /// The largest magnitude in `v` (0 if empty), exact, with four independent running maxima:
-    /// a single one is a chain of dependent comparisons, and these scans over the fronts'
-    /// columns are a fifth of the factorization. The entries are finite (checked on input).
-    fn max_abs(v: &[f64]) -> f64 {
-        let mut m = [0.0f64; 4];
-        let chunks = v.chunks_exact(4);
-        let tail = chunks.remainder();
-        for c in chunks {
-            for (m, x) in m.iter_mut().zip(c) {
-                let a = x.abs();
-                if a > *m {
-                    *m = a;
-                }
+/// The largest magnitude in `v` (0 if empty), exact, with four independent running maxima:
+/// a single one is a chain of dependent comparisons, and these scans over the fronts'
+/// columns are a fifth of the factorization. The entries are finite (checked on input).
+#[inline(always)]
+fn max_abs(v: &[f64]) -> f64 {
+    let mut m = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for (m, x) in m.iter_mut().zip(c) {
+            let a = x.abs();
+            if a > *m {
+                *m = a;
             }
         }
-        let mut best = m[0].max(m[1]).max(m[2].max(m[3]));
-        for x in tail {
-            best = best.max(x.abs());
-        }
-        best
     }
+    let mut best = m[0].max(m[1]).max(m[2].max(m[3]));
+    for x in tail {
+        best = best.max(x.abs());
+    }
+    best
 }
 
 /// MA57's 2×2 test for the pivot `(j, r)` at step `k`; `gj` is the largest magnitude in
 /// column `j` outside rows `j` and `r`.
+#[inline(always)]
 fn two_by_two_passes(
     front: &[f64],
     nf: usize,
@@ -957,6 +965,7 @@ fn two_by_two_passes(
 }
 
 /// The Bunch–Kaufman pivot for column `k` of the remaining (fully summed) matrix.
+#[inline(always)]
 fn bunch_kaufman(front: &[f64], nf: usize, k: usize) -> Pivot {
     let at = |i: usize, c: usize| i + c * nf;
     let col_max_except = |col: usize, skip: usize| {
@@ -985,6 +994,7 @@ fn bunch_kaufman(front: &[f64], nf: usize, k: usize) -> Pivot {
 }
 
 /// Symmetric exchange of fully summed positions `a` and `b`.
+#[inline(always)]
 fn swap_symmetric(
     front: &mut [f64],
     rows: &mut [usize],
@@ -1007,60 +1017,58 @@ fn swap_symmetric(
     rows.swap(a, b);
 }
 
-with_avx2! {
-    /// Eliminates the 1×1 pivot `d` at `k`: column `k` becomes `L`, the remaining panel
-    /// columns are updated (the contribution block is updated later, in one product).
-    fn eliminate_one(front: &mut [f64], nf: usize, nfs: usize, k: usize, d: f64) {
-        let (left, right) = front.split_at_mut((k + 1) * nf);
-        let lk = &mut left[k * nf..(k + 1) * nf];
-        let inv = 1.0 / d;
-        for v in &mut lk[k + 1..] {
-            *v *= inv;
+/// Eliminates the 1×1 pivot `d` at `k`: column `k` becomes `L`, the remaining panel
+/// columns are updated (the contribution block is updated later, in one product).
+#[inline(always)]
+fn eliminate_one(front: &mut [f64], nf: usize, nfs: usize, k: usize, d: f64) {
+    let (left, right) = front.split_at_mut((k + 1) * nf);
+    let lk = &mut left[k * nf..(k + 1) * nf];
+    let inv = 1.0 / d;
+    for v in &mut lk[k + 1..] {
+        *v *= inv;
+    }
+    for c in k + 1..nfs {
+        let col = &mut right[(c - k - 1) * nf..(c - k) * nf];
+        let f = lk[c] * d;
+        if f == 0.0 {
+            continue;
         }
-        for c in k + 1..nfs {
-            let col = &mut right[(c - k - 1) * nf..(c - k) * nf];
-            let f = lk[c] * d;
-            if f == 0.0 {
-                continue;
-            }
-            for (x, l) in col[k + 1..].iter_mut().zip(&lk[k + 1..]) {
-                *x -= l * f;
-            }
+        for (x, l) in col[k + 1..].iter_mut().zip(&lk[k + 1..]) {
+            *x -= l * f;
         }
     }
 }
 
-with_avx2! {
-    /// Eliminates the 2×2 pivot `[[a, b], [b, c]]` (determinant `det`) at `k, k + 1`.
-    #[allow(clippy::too_many_arguments)]
-    fn eliminate_two(
-        front: &mut [f64],
-        nf: usize,
-        nfs: usize,
-        k: usize,
-        a: f64,
-        b: f64,
-        c: f64,
-        det: f64,
-    ) {
-        let (left, right) = front.split_at_mut((k + 2) * nf);
-        let (l0, l1) = left[k * nf..(k + 2) * nf].split_at_mut(nf);
-        for i in k + 2..nf {
-            let (x, y) = (l0[i], l1[i]);
-            l0[i] = (c * x - b * y) / det;
-            l1[i] = (a * y - b * x) / det;
+/// Eliminates the 2×2 pivot `[[a, b], [b, c]]` (determinant `det`) at `k, k + 1`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn eliminate_two(
+    front: &mut [f64],
+    nf: usize,
+    nfs: usize,
+    k: usize,
+    a: f64,
+    b: f64,
+    c: f64,
+    det: f64,
+) {
+    let (left, right) = front.split_at_mut((k + 2) * nf);
+    let (l0, l1) = left[k * nf..(k + 2) * nf].split_at_mut(nf);
+    for i in k + 2..nf {
+        let (x, y) = (l0[i], l1[i]);
+        l0[i] = (c * x - b * y) / det;
+        l1[i] = (a * y - b * x) / det;
+    }
+    l0[k + 1] = 0.0;
+    for cc in k + 2..nfs {
+        let col = &mut right[(cc - k - 2) * nf..(cc - k - 1) * nf];
+        let (p, q) = (l0[cc], l1[cc]);
+        let (f0, f1) = (a * p + b * q, b * p + c * q);
+        if f0 == 0.0 && f1 == 0.0 {
+            continue;
         }
-        l0[k + 1] = 0.0;
-        for cc in k + 2..nfs {
-            let col = &mut right[(cc - k - 2) * nf..(cc - k - 1) * nf];
-            let (p, q) = (l0[cc], l1[cc]);
-            let (f0, f1) = (a * p + b * q, b * p + c * q);
-            if f0 == 0.0 && f1 == 0.0 {
-                continue;
-            }
-            for i in k + 2..nf {
-                col[i] -= l0[i] * f0 + l1[i] * f1;
-            }
+        for i in k + 2..nf {
+            col[i] -= l0[i] * f0 + l1[i] * f1;
         }
     }
 }
