@@ -271,8 +271,8 @@ struct FrontScratch {
     front: Vec<f64>,
     /// `L₂ D` of the contribution block's update.
     work: Vec<f64>,
-    /// Local position of a global index in the current front (`usize::MAX` if absent, as
-    /// between fronts).
+    /// Local position of a global index in the current front, kept only while a front with
+    /// children places their rows (`usize::MAX` otherwise, as between fronts).
     pos: Vec<usize>,
     /// Positions in the current front of a child's contribution rows.
     child_pos: Vec<usize>,
@@ -1189,8 +1189,10 @@ impl Sequence {
             &mut store.diag,
             &mut store.off,
         );
-        for &g in rows.iter() {
-            scratch.pos[g] = usize::MAX;
+        if sym.n_children[s] > 0 {
+            for &g in rows.iter() {
+                scratch.pos[g] = usize::MAX;
+            }
         }
         let rows = &all_rows[first_row..];
         let result = ne.and_then(|ne| {
@@ -1258,8 +1260,11 @@ impl Sequence {
             child_pos,
             ..
         } = scratch;
-        for (p, &g) in rows.iter().enumerate() {
-            pos[g] = p;
+        // `pos` serves only to place the children's rows (most fronts are leaves).
+        if sym.n_children[s] > 0 {
+            for (p, &g) in rows.iter().enumerate() {
+                pos[g] = p;
+            }
         }
         // Only the lower triangle is assembled (the fully summed block's upper part is
         // mirrored below, the rest of the upper triangle is never read): zero just that.
