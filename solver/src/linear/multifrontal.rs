@@ -772,8 +772,9 @@ with_avx2! {
     ///
     /// The AVX2 choice is made once per front here: the pivot search and the eliminations
     /// (`threshold_test`, `max_abs`, `eliminate_one`, `eliminate_two`, ...) are inlined into
-    /// both copies. Dispatched one by one, their ~15 000 calls per factorization of the
-    /// jump's KKT matrices (most on fronts of a few rows) cost 2.4 % more instructions.
+    /// both copies. As separate calls (about 16 000 per factorization of the jump's KKT
+    /// matrices, 9 700 of them each making its own AVX2 check; most on fronts of a few
+    /// rows) they took 2.4 % more instructions.
     #[allow(clippy::too_many_arguments)]
     fn factor_front(
         front: &mut [f64],
