@@ -28,7 +28,7 @@
 //! value make the factorization report [`LinearSolverError::Singular`].
 
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Mutex, MutexGuard, PoisonError};
 
 use faer::linalg::matmul::triangular::{matmul as tri_matmul, BlockStructure};
@@ -158,6 +158,9 @@ struct Symbolic {
     /// The subtrees (indices of `subtrees`) of each parallel task; empty when the tree is
     /// not cut.
     task_subtrees: Vec<Range<usize>>,
+    /// The subtrees (indices of `subtrees`) in the order the threads take them: heaviest
+    /// first by the estimated work (see [`factor_subtrees`]).
+    handout: Vec<usize>,
     /// The sequential top, in postorder of the whole tree.
     top_plan: Vec<TopStep>,
     /// Per row (caller's numbering): the task whose fronts eliminate it, or
@@ -746,6 +749,7 @@ impl Symbolic {
             order: schedule.order,
             subtrees: schedule.subtrees,
             task_subtrees: schedule.task_subtrees,
+            handout: schedule.handout,
             top_plan: schedule.top_plan,
             row_part,
             a_ptr,
@@ -1596,19 +1600,22 @@ fn run_tasks<T: Send>(
 }
 
 /// Factorizes every subtree with `job(scratch, factors, index)`, on this thread and, if
-/// there is one, the `worker`. This thread takes the subtrees from the first on, the worker
-/// from the last back, until they meet: while both run as fast, each factorizes its own
-/// task's subtrees (task 0's come first), and when the host slows one of them down (on the
-/// 2-vCPU machine here the worker's half took 15–35 % longer than this thread's in most
-/// solves) the other takes over the rest of its subtrees. Which thread factorizes a subtree
-/// never changes its arithmetic. Returns the failure of the first failed subtree this
-/// thread took, else of the worker's; after a failure no new subtree is begun.
+/// there is one, the `worker`: each thread takes the next subtree of `handout` (an order of
+/// all of them) whenever it is free. With the heaviest first, the last ones taken are the
+/// lightest, so both threads finish close together however fast each runs (on the 2-vCPU
+/// machine here one of them is often slowed down by the host); taking each task's
+/// subtrees in postorder from both ends left one thread idle for a tenth of the phase,
+/// waiting for the other's last large subtree. Which thread factorizes a subtree never
+/// changes its arithmetic. Returns the failure of the first failed subtree this thread
+/// took, else of the worker's; after a failure no new subtree is begun.
 fn factor_subtrees(
     worker: Option<&SpinningWorker>,
     scratch: &mut [FrontScratch; 2],
     subtrees: &[Mutex<Sequence>],
+    handout: &[usize],
     job: impl Fn(&mut FrontScratch, &mut Sequence, usize) -> Result<(), LinearSolverError> + Sync,
 ) -> Result<(), LinearSolverError> {
+    debug_assert_eq!(handout.len(), subtrees.len());
     let [mine, theirs] = scratch;
     let Some(worker) = worker else {
         return subtrees
@@ -1616,32 +1623,13 @@ fn factor_subtrees(
             .enumerate()
             .try_for_each(|(i, cell)| job(mine, &mut locked(cell), i));
     };
-    // The subtrees not yet taken, `next..end`, as `next << 32 | end` in one word, so that
-    // one compare-and-swap takes one (subtree indices fit: the analysis checks that the
-    // matrix's dimension does).
-    let open = AtomicU64::new(subtrees.len() as u64);
+    let next = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
-    let take = |from_front: bool| -> Option<usize> {
-        let mut current = open.load(Ordering::Acquire);
-        loop {
-            let (next, end) = (current >> 32, current & u64::from(u32::MAX));
-            if next >= end || failed.load(Ordering::Acquire) {
-                return None;
-            }
-            let (claimed, taken) = if from_front {
-                (current + (1 << 32), next)
-            } else {
-                (current - 1, end - 1)
+    let run = |scratch: &mut FrontScratch| {
+        while !failed.load(Ordering::Acquire) {
+            let Some(&i) = handout.get(next.fetch_add(1, Ordering::AcqRel)) else {
+                break;
             };
-            match open.compare_exchange_weak(current, claimed, Ordering::AcqRel, Ordering::Acquire)
-            {
-                Ok(_) => return Some(taken as usize),
-                Err(actual) => current = actual,
-            }
-        }
-    };
-    let run = |scratch: &mut FrontScratch, from_front: bool| {
-        while let Some(i) = take(from_front) {
             if let Err(e) = job(scratch, &mut locked(&subtrees[i]), i) {
                 failed.store(true, Ordering::Release);
                 return Err(e);
@@ -1649,7 +1637,7 @@ fn factor_subtrees(
         }
         Ok(())
     };
-    let (theirs_result, mine_result) = worker.join(|| run(theirs, false), || run(mine, true));
+    let (theirs_result, mine_result) = worker.join(|| run(theirs), || run(mine));
     mine_result.and(theirs_result)
 }
 
@@ -1689,6 +1677,7 @@ impl Numeric {
             worker,
             &mut self.scratch,
             &self.subtrees,
+            &sym.handout,
             |scratch, factors, i| {
                 factors.factor_fronts(scratch, sym, values, u, sym.subtrees[i].clone())
             },
@@ -2162,12 +2151,12 @@ mod tests {
         }
     }
 
-    /// The subtrees are handed out from both ends: each is factorized exactly once, and when
-    /// the worker is slow this thread takes over the worker's end (here the worker's jobs
-    /// sleep); a failure stops the hand-out and is returned, without a panic.
+    /// The subtrees are handed out in the given order to whichever thread is free: each is
+    /// factorized exactly once, and when the worker is slow this thread takes most of them
+    /// (here the worker's jobs sleep); a failure stops the hand-out and is returned, without
+    /// a panic.
     #[test]
     fn subtrees_go_to_whichever_thread_is_free() {
-        use std::sync::atomic::AtomicUsize;
         use std::time::Duration;
         let worker = SpinningWorker::start(Duration::from_millis(50), false).unwrap();
         let subtrees: Vec<Mutex<Sequence>> = (0..40).map(|_| Mutex::default()).collect();
@@ -2175,42 +2164,62 @@ mod tests {
         let here = std::thread::current().id();
         let runs: Vec<AtomicUsize> = (0..40).map(|_| AtomicUsize::new(0)).collect();
         let taken_here = AtomicUsize::new(0);
-        factor_subtrees(Some(&worker), &mut scratch, &subtrees, |_, factors, i| {
-            runs[i].fetch_add(1, Ordering::Relaxed);
-            factors.delayed = i;
-            if std::thread::current().id() == here {
-                taken_here.fetch_add(1, Ordering::Relaxed);
-                std::thread::sleep(Duration::from_millis(1));
-            } else {
-                std::thread::sleep(Duration::from_millis(20));
-            }
-            Ok(())
-        })
+        // Handed out last to first: each thread's subtrees come in that order.
+        let handout: Vec<usize> = (0..40).rev().collect();
+        let order = [Mutex::new(Vec::new()), Mutex::new(Vec::new())];
+        factor_subtrees(
+            Some(&worker),
+            &mut scratch,
+            &subtrees,
+            &handout,
+            |_, factors, i| {
+                runs[i].fetch_add(1, Ordering::Relaxed);
+                factors.delayed = i;
+                let mine = std::thread::current().id() == here;
+                order[usize::from(mine)].lock().unwrap().push(i);
+                if mine {
+                    taken_here.fetch_add(1, Ordering::Relaxed);
+                    std::thread::sleep(Duration::from_millis(1));
+                } else {
+                    std::thread::sleep(Duration::from_millis(20));
+                }
+                Ok(())
+            },
+        )
         .unwrap();
+        for taken in &order {
+            let taken = taken.lock().unwrap();
+            assert!(taken.windows(2).all(|w| w[0] > w[1]), "{taken:?}");
+        }
         assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 1));
         assert!(subtrees
             .iter()
             .enumerate()
             .all(|(i, c)| locked(c).delayed == i));
-        // Of 40 subtrees this thread has its first 20 done (20 ms) long before the worker has
-        // slept through its 20 (400 ms), and then takes the worker's.
+        // This thread takes one every millisecond, the worker one every 20 ms.
         let here_count = taken_here.load(Ordering::Relaxed);
         assert!(here_count > 20, "this thread took {here_count} of 40");
         let begun = AtomicUsize::new(0);
-        let result = factor_subtrees(Some(&worker), &mut scratch, &subtrees, |_, _, i| {
-            begun.fetch_add(1, Ordering::Relaxed);
-            if std::thread::current().id() != here {
-                std::thread::sleep(Duration::from_millis(5));
-            }
-            if i == 0 {
-                Err(LinearSolverError::Singular)
-            } else {
-                Ok(())
-            }
-        });
+        let result = factor_subtrees(
+            Some(&worker),
+            &mut scratch,
+            &subtrees,
+            &handout,
+            |_, _, i| {
+                begun.fetch_add(1, Ordering::Relaxed);
+                if std::thread::current().id() != here {
+                    std::thread::sleep(Duration::from_millis(5));
+                }
+                if i == handout[0] {
+                    Err(LinearSolverError::Singular)
+                } else {
+                    Ok(())
+                }
+            },
+        );
         assert_eq!(result, Err(LinearSolverError::Singular));
         assert!(begun.load(Ordering::Relaxed) < 40);
-        let sequential = factor_subtrees(None, &mut scratch, &subtrees, |_, _, i| {
+        let sequential = factor_subtrees(None, &mut scratch, &subtrees, &handout, |_, _, i| {
             if i == 5 {
                 Err(LinearSolverError::Singular)
             } else {

@@ -13,9 +13,9 @@
 //! after the other.
 //!
 //! A task is a list of whole subtrees, each of which is factorized on its own (its fronts
-//! need nothing from outside it), so a thread that is done with its own task's subtrees can
-//! take those of the other task not yet begun: the tasks fix the work's split for the
-//! solves, the subtrees are what the factorization hands out.
+//! need nothing from outside it), so the factorization hands the subtrees out one at a
+//! time, heaviest first, to whichever thread is free: the tasks fix the work's split for
+//! the solves, the subtrees are what the factorization hands out.
 
 use std::ops::Range;
 
@@ -35,6 +35,7 @@ pub(super) struct Schedule {
     pub task_begin: Vec<usize>,
     pub subtrees: Vec<Range<usize>>,
     pub task_subtrees: Vec<Range<usize>>,
+    pub handout: Vec<usize>,
     pub top_plan: Vec<TopStep>,
 }
 
@@ -104,6 +105,11 @@ impl Schedule {
             task_subtrees.push(first_subtree..subtrees.len());
             task_begin.push(order.len());
         }
+        // Heaviest first (ties by index): whichever thread is free takes the next, so the
+        // last ones taken, which decide when both are done, are the lightest.
+        let mut handout: Vec<usize> = (0..subtrees.len()).collect();
+        let root_work = |i: usize| work[order[subtrees[i].end - 1]];
+        handout.sort_by(|&a, &b| root_work(b).total_cmp(&root_work(a)).then(a.cmp(&b)));
         let mut top_plan = Vec::new();
         for &s in postorder {
             if in_task[s] == usize::MAX {
@@ -118,6 +124,7 @@ impl Schedule {
             task_begin,
             subtrees,
             task_subtrees,
+            handout,
             top_plan,
         }
     }
@@ -210,6 +217,28 @@ mod tests {
             .count();
         assert_eq!(blocks, 2);
         assert_eq!(s.top_plan.last(), Some(&TopStep::Front(6)));
+    }
+
+    /// Three chains of 3, 1 and 2 fronts under a root: the longest is one task, the other two
+    /// the other (in postorder), and the threads are handed them heaviest first.
+    #[test]
+    fn subtrees_are_handed_out_heaviest_first() {
+        // 0 <- 1 <- 2 (a), 3 (b), 4 <- 5 (c), all under 6.
+        let children = vec![
+            vec![],
+            vec![0],
+            vec![1],
+            vec![],
+            vec![],
+            vec![4],
+            vec![2, 3, 5],
+        ];
+        let is_root = [false, false, false, false, false, false, true];
+        let postorder = [0, 1, 2, 3, 4, 5, 6];
+        let s = Schedule::new(&postorder, &children, &is_root, |_| 1e5, 2);
+        assert_eq!(s.subtrees, vec![0..3, 3..4, 4..6]);
+        assert_eq!(s.task_subtrees, vec![0..1, 1..3]);
+        assert_eq!(s.handout, vec![0, 2, 1]);
     }
 
     /// A single chain cannot be split (no cut saves 20 %), and neither can a small tree or
