@@ -70,7 +70,7 @@ pub(crate) struct Beside {
 }
 
 fn finite(values: &[f64], what: &str) -> EvalResult {
-    if values.iter().all(|v| v.is_finite()) {
+    if crate::linear::all_finite(values) {
         Ok(())
     } else {
         Err(EvalError(format!("{what} returned NaN or infinity")))

@@ -236,7 +236,7 @@ impl LinearSolver for FaerLdlt {
                 got: values.len(),
             });
         }
-        if values.iter().any(|v| !v.is_finite()) {
+        if !super::all_finite(values) {
             return Err(LinearSolverError::Singular);
         }
         // Once the pivoted factorization was needed, start with it (the pattern of zero

@@ -270,9 +270,52 @@ pub(crate) fn block_inertia(d: &[f64], subdiag: &[f64]) -> Option<Inertia> {
     Some(inertia)
 }
 
+/// Whether every entry of `values` is finite (neither NaN nor infinite), tested on the
+/// exponent bits with one branch per 16 entries so that the test vectorizes: the factorizations
+/// check every matrix they are handed, and `iter().all(is_finite)` branched per entry (about
+/// 9 µs against 3 µs on the jump's 13 822 KKT values, a scratch loop).
+pub(crate) fn all_finite(values: &[f64]) -> bool {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    let not_finite = |x: &f64| x.to_bits() & EXPONENT == EXPONENT;
+    let chunks = values.chunks_exact(16);
+    let tail = chunks.remainder();
+    for chunk in chunks {
+        if chunk.iter().fold(false, |any, x| any | not_finite(x)) {
+            return false;
+        }
+    }
+    !tail.iter().any(not_finite)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// NaN and both infinities are found in the blocks and in the tail; the finite extremes
+    /// (largest, smallest normal, subnormal, signed zero) pass.
+    #[test]
+    fn all_finite_finds_nan_and_infinities_anywhere() {
+        let finite = [
+            f64::MAX,
+            -f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -0.0,
+            0.0,
+            1.0,
+        ];
+        for len in [0, 1, 15, 16, 17, 40] {
+            let values: Vec<f64> = (0..len).map(|i| finite[i % finite.len()]).collect();
+            assert!(all_finite(&values), "length {len}");
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -f64::NAN] {
+                for at in 0..len {
+                    let mut v = values.clone();
+                    v[at] = bad;
+                    assert!(!all_finite(&v), "{bad} at {at} of {len}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn pattern_merges_duplicates_and_mirrors() {

@@ -436,7 +436,7 @@ impl LinearSolver for Multifrontal {
                     got: values.len(),
                 });
             }
-            if values.iter().any(|v| !v.is_finite()) {
+            if !super::all_finite(values) {
                 return Err(LinearSolverError::Singular);
             }
             let fwd = paired_amd_order(pattern, values, WEAK_DIAGONAL)
@@ -460,7 +460,7 @@ impl LinearSolver for Multifrontal {
                 got: values.len(),
             });
         }
-        if values.iter().any(|v| !v.is_finite()) {
+        if !super::all_finite(values) {
             return Err(LinearSolverError::Singular);
         }
         if self.params.parallel_subtrees && sym.task_subtrees.len() == 2 && !self.worker_tried {

@@ -426,7 +426,7 @@ impl<S: LinearSolver> LinearSolver for Scaled<S> {
                 got: values.len(),
             });
         }
-        if values.iter().any(|v| !v.is_finite()) {
+        if !super::all_finite(values) {
             return Err(LinearSolverError::Singular);
         }
         // With two parts factorized side by side, each part's sweeps run on its thread.
