@@ -158,8 +158,8 @@ struct Symbolic {
     /// The subtrees (indices of `subtrees`) of each parallel task; empty when the tree is
     /// not cut.
     task_subtrees: Vec<Range<usize>>,
-    /// The subtrees (indices of `subtrees`) in the order the threads take them: heaviest
-    /// first by the estimated work (see [`factor_subtrees`]).
+    /// The subtrees (indices of `subtrees`) in the order the threads take them: highest
+    /// priority first (see `Schedule::new` and [`factor_tree`]).
     handout: Vec<usize>,
     /// The sequential top, in postorder of the whole tree.
     top_plan: Vec<TopStep>,
@@ -320,7 +320,7 @@ struct Numeric {
     /// The scratch of this thread (which also factorizes the top) and of the worker.
     scratch: [FrontScratch; 2],
     /// The subtrees' factors, each claimed by one thread during a factorization (see
-    /// [`factor_subtrees`]); the locks are taken once per subtree and factorization.
+    /// [`factor_tree`]); the locks are taken once or twice per subtree and factorization.
     subtrees: Vec<Mutex<Sequence>>,
     tasks: Vec<TaskSolve>,
     x: Vec<f64>,
@@ -1599,46 +1599,99 @@ fn run_tasks<T: Send>(
     }
 }
 
-/// Factorizes every subtree with `job(scratch, factors, index)`, on this thread and, if
-/// there is one, the `worker`: each thread takes the next subtree of `handout` (an order of
-/// all of them) whenever it is free. With the heaviest first, the last ones taken are the
-/// lightest, so both threads finish close together however fast each runs (on the 2-vCPU
-/// machine here one of them is often slowed down by the host); taking each task's
-/// subtrees in postorder from both ends left one thread idle for a tenth of the phase,
-/// waiting for the other's last large subtree. Which thread factorizes a subtree never
-/// changes its arithmetic. Returns the failure of the first failed subtree this thread
-/// took, else of the worker's; after a failure no new subtree is begun.
-fn factor_subtrees(
+/// A step of the top for [`factor_tree`]'s `top`: factorize the front at this execution
+/// position, or take the contribution block these factors of a subtree left for its parent.
+enum TopWork<'a> {
+    Front(usize),
+    Contribution(&'a Sequence),
+}
+
+/// Factorizes every subtree with `job(scratch, factors, index)` and the top with
+/// `top(scratch, work)` for each step of `plan`, on this thread and, if there is one, the
+/// `worker`, the top beside the subtrees. The subtrees are taken by whichever thread is
+/// free in the order of `handout` (all of them, highest priority first, see
+/// `Schedule::new`); this thread also walks the top's plan, each step as soon as it can: a
+/// contribution block waits for its subtree, and while it waits this thread factorizes
+/// that subtree if nobody has taken it yet, else the next one not taken. So the top's
+/// fronts (a long chain on the rigid jump's tree, a third of its work) run while the
+/// other thread still factorizes subtrees, where they used to wait for all of them. Which
+/// thread factorizes a subtree, and when, never changes its arithmetic, and the top's
+/// steps keep their order: the bits are those of one thread doing everything in turn.
+/// Returns the first failure this thread met, else the worker's; after a failure no new
+/// subtree is begun.
+fn factor_tree(
     worker: Option<&SpinningWorker>,
     scratch: &mut [FrontScratch; 2],
     subtrees: &[Mutex<Sequence>],
     handout: &[usize],
+    plan: &[TopStep],
     job: impl Fn(&mut FrontScratch, &mut Sequence, usize) -> Result<(), LinearSolverError> + Sync,
+    mut top: impl FnMut(&mut FrontScratch, TopWork<'_>) -> Result<(), LinearSolverError>,
 ) -> Result<(), LinearSolverError> {
     debug_assert_eq!(handout.len(), subtrees.len());
     let [mine, theirs] = scratch;
-    let Some(worker) = worker else {
-        return subtrees
-            .iter()
-            .enumerate()
-            .try_for_each(|(i, cell)| job(mine, &mut locked(cell), i));
-    };
-    let next = AtomicUsize::new(0);
+    let taken: Vec<AtomicBool> = subtrees.iter().map(|_| AtomicBool::new(false)).collect();
+    let done: Vec<AtomicBool> = subtrees.iter().map(|_| AtomicBool::new(false)).collect();
+    // Every subtree before `first_open` in `handout` is taken (a hint: others may be too).
+    let first_open = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
-    let run = |scratch: &mut FrontScratch| {
+    let run = |scratch: &mut FrontScratch, i: usize| {
+        let result = job(scratch, &mut locked(&subtrees[i]), i);
+        match result {
+            Ok(()) => done[i].store(true, Ordering::Release),
+            Err(_) => failed.store(true, Ordering::Release),
+        }
+        result
+    };
+    let claim = |i: usize| !taken[i].swap(true, Ordering::AcqRel);
+    let next_open = || {
+        let from = first_open.load(Ordering::Acquire);
+        let position = (from..handout.len()).find(|&q| claim(handout[q]))?;
+        first_open.fetch_max(position + 1, Ordering::AcqRel);
+        Some(handout[position])
+    };
+    let run_open = |scratch: &mut FrontScratch| {
         while !failed.load(Ordering::Acquire) {
-            let Some(&i) = handout.get(next.fetch_add(1, Ordering::AcqRel)) else {
-                break;
-            };
-            if let Err(e) = job(scratch, &mut locked(&subtrees[i]), i) {
-                failed.store(true, Ordering::Release);
-                return Err(e);
-            }
+            let Some(i) = next_open() else { break };
+            run(scratch, i)?;
         }
         Ok(())
     };
-    let (theirs_result, mine_result) = worker.join(|| run(theirs), || run(mine));
-    mine_result.and(theirs_result)
+    let mut walk_top = |scratch: &mut FrontScratch| {
+        for &step in plan {
+            match step {
+                TopStep::Front(p) => top(scratch, TopWork::Front(p)),
+                TopStep::Contribution { subtree } => {
+                    while !done[subtree].load(Ordering::Acquire) {
+                        if failed.load(Ordering::Acquire) {
+                            // The failure is the other thread's, returned with its result.
+                            return Ok(());
+                        }
+                        let i = if claim(subtree) {
+                            Some(subtree)
+                        } else {
+                            next_open()
+                        };
+                        match i {
+                            Some(i) => run(scratch, i)?,
+                            None => std::hint::spin_loop(),
+                        }
+                    }
+                    top(scratch, TopWork::Contribution(&locked(&subtrees[subtree])))
+                }
+            }
+            .inspect_err(|_| failed.store(true, Ordering::Release))?;
+        }
+        // The subtrees that are whole trees (no top above them) may still be open.
+        run_open(scratch)
+    };
+    match worker {
+        Some(worker) => {
+            let (theirs_result, mine_result) = worker.join(|| run_open(theirs), || walk_top(mine));
+            mine_result.and(theirs_result)
+        }
+        None => walk_top(mine),
+    }
 }
 
 impl Numeric {
@@ -1657,8 +1710,8 @@ impl Numeric {
         acc
     }
 
-    /// Factorizes the subtrees (on two threads if there is a `worker`), then the top;
-    /// returns the inertia.
+    /// Factorizes the subtrees and the top (on two threads if there is a `worker`, see
+    /// [`factor_tree`]); returns the inertia.
     fn factorize(
         &mut self,
         sym: &Symbolic,
@@ -1673,15 +1726,30 @@ impl Numeric {
         for scratch in &mut self.scratch {
             scratch.prepare(sym.n);
         }
-        factor_subtrees(
+        let top = &mut self.top;
+        top.reset();
+        let result = factor_tree(
             worker,
             &mut self.scratch,
             &self.subtrees,
             &sym.handout,
+            &sym.top_plan,
             |scratch, factors, i| {
                 factors.factor_fronts(scratch, sym, values, u, sym.subtrees[i].clone())
             },
-        )?;
+            |scratch, work| match work {
+                TopWork::Front(p) => top.factor_node(scratch, sym, values, u, sym.order[p]),
+                TopWork::Contribution(subtree) => {
+                    top.take_contribution(subtree);
+                    Ok(())
+                }
+            },
+        );
+        if result.is_err() {
+            // (A failed subtree leaves its scratch clean, a failed top front does not.)
+            self.scratch[0].pos.fill(usize::MAX);
+        }
+        result?;
         for (task, range) in self.tasks.iter_mut().zip(&sym.task_subtrees) {
             task.record_top_rows(
                 sym.n,
@@ -1690,20 +1758,7 @@ impl Numeric {
                     .map(|c| &*unlocked(c)),
             );
         }
-        let top = &mut self.top;
-        let scratch = &mut self.scratch[0];
-        top.reset();
-        let result = sym.top_plan.iter().try_for_each(|step| match *step {
-            TopStep::Front(p) => top.factor_node(scratch, sym, values, u, sym.order[p]),
-            TopStep::Contribution { subtree } => {
-                top.take_contribution(unlocked(&mut self.subtrees[subtree]));
-                Ok(())
-            }
-        });
-        if result.is_err() {
-            scratch.pos.fill(usize::MAX);
-        }
-        result?;
+        let top = &self.top;
         let mut inertia = top.inertia;
         self.delayed = top.delayed;
         for cell in &mut self.subtrees {
@@ -2151,81 +2206,113 @@ mod tests {
         }
     }
 
-    /// The subtrees are handed out in the given order to whichever thread is free: each is
-    /// factorized exactly once, and when the worker is slow this thread takes most of them
-    /// (here the worker's jobs sleep); a failure stops the hand-out and is returned, without
-    /// a panic.
+    /// The subtrees are taken in the hand-out order by whichever thread is free, while this
+    /// thread walks the top: each subtree is factorized exactly once, every top step runs in
+    /// the plan's order and a contribution only after its subtree is done, this thread
+    /// factorizes a needed subtree itself when nobody has taken it (here the worker's jobs
+    /// sleep, and it takes from the other end of the chain); a failure, of a subtree or of
+    /// the top, stops the hand-out and is returned, without a panic.
     #[test]
-    fn subtrees_go_to_whichever_thread_is_free() {
+    fn subtrees_and_the_top_go_to_whichever_thread_is_free() {
         use std::time::Duration;
         let worker = SpinningWorker::start(Duration::from_millis(50), false).unwrap();
-        let subtrees: Vec<Mutex<Sequence>> = (0..40).map(|_| Mutex::default()).collect();
+        let count = 40;
+        let subtrees: Vec<Mutex<Sequence>> = (0..count).map(|_| Mutex::default()).collect();
         let mut scratch: [FrontScratch; 2] = Default::default();
         let here = std::thread::current().id();
-        let runs: Vec<AtomicUsize> = (0..40).map(|_| AtomicUsize::new(0)).collect();
-        let taken_here = AtomicUsize::new(0);
-        // Handed out last to first: each thread's subtrees come in that order.
-        let handout: Vec<usize> = (0..40).rev().collect();
+        // A chain: top front `i` takes subtree `i`'s block; the hand-out starts at the end.
+        let plan: Vec<TopStep> = (0..count)
+            .flat_map(|i| [TopStep::Contribution { subtree: i }, TopStep::Front(i)])
+            .collect();
+        let handout: Vec<usize> = (0..count).rev().collect();
+        let runs: Vec<AtomicUsize> = (0..count).map(|_| AtomicUsize::new(0)).collect();
         let order = [Mutex::new(Vec::new()), Mutex::new(Vec::new())];
-        factor_subtrees(
+        let mut steps = Vec::new();
+        factor_tree(
             Some(&worker),
             &mut scratch,
             &subtrees,
             &handout,
+            &plan,
             |_, factors, i| {
                 runs[i].fetch_add(1, Ordering::Relaxed);
                 factors.delayed = i;
                 let mine = std::thread::current().id() == here;
                 order[usize::from(mine)].lock().unwrap().push(i);
-                if mine {
-                    taken_here.fetch_add(1, Ordering::Relaxed);
-                    std::thread::sleep(Duration::from_millis(1));
-                } else {
-                    std::thread::sleep(Duration::from_millis(20));
-                }
+                std::thread::sleep(Duration::from_millis(if mine { 1 } else { 20 }));
+                Ok(())
+            },
+            |_, work| {
+                steps.push(match work {
+                    TopWork::Front(p) => TopStep::Front(p),
+                    TopWork::Contribution(factors) => TopStep::Contribution {
+                        subtree: factors.delayed,
+                    },
+                });
                 Ok(())
             },
         )
         .unwrap();
-        for taken in &order {
-            let taken = taken.lock().unwrap();
-            assert!(taken.windows(2).all(|w| w[0] > w[1]), "{taken:?}");
-        }
         assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 1));
-        assert!(subtrees
-            .iter()
-            .enumerate()
-            .all(|(i, c)| locked(c).delayed == i));
-        // This thread takes one every millisecond, the worker one every 20 ms.
-        let here_count = taken_here.load(Ordering::Relaxed);
-        assert!(here_count > 20, "this thread took {here_count} of 40");
-        let begun = AtomicUsize::new(0);
-        let result = factor_subtrees(
-            Some(&worker),
+        assert_eq!(steps, plan);
+        // The worker's subtrees come in the hand-out order; this thread took the chain's
+        // from its start, faster than the worker from its end.
+        let theirs = order[0].lock().unwrap().clone();
+        assert!(theirs.windows(2).all(|w| w[0] > w[1]), "{theirs:?}");
+        let mine = order[1].lock().unwrap().clone();
+        assert!(mine.len() > count / 2, "this thread took {mine:?}");
+        assert_eq!(mine[0], 0);
+        // Failures: of the subtree the chain needs first, and of the top's first front.
+        for failing_subtree in [true, false] {
+            let begun = AtomicUsize::new(0);
+            let result = factor_tree(
+                Some(&worker),
+                &mut scratch,
+                &subtrees,
+                &handout,
+                &plan,
+                |_, _, i| {
+                    begun.fetch_add(1, Ordering::Relaxed);
+                    if std::thread::current().id() != here {
+                        std::thread::sleep(Duration::from_millis(5));
+                    }
+                    if failing_subtree && i == 0 {
+                        Err(LinearSolverError::Singular)
+                    } else {
+                        Ok(())
+                    }
+                },
+                |_, work| match work {
+                    TopWork::Front(0) if !failing_subtree => Err(LinearSolverError::Singular),
+                    _ => Ok(()),
+                },
+            );
+            assert_eq!(result, Err(LinearSolverError::Singular));
+            assert!(begun.load(Ordering::Relaxed) < count);
+        }
+        // One thread: everything in turn, the failure returned.
+        let mut taken = Vec::new();
+        let sequential = factor_tree(
+            None,
             &mut scratch,
             &subtrees,
             &handout,
+            &plan,
             |_, _, i| {
-                begun.fetch_add(1, Ordering::Relaxed);
-                if std::thread::current().id() != here {
-                    std::thread::sleep(Duration::from_millis(5));
-                }
-                if i == handout[0] {
+                if i == 5 {
                     Err(LinearSolverError::Singular)
                 } else {
                     Ok(())
                 }
             },
-        );
-        assert_eq!(result, Err(LinearSolverError::Singular));
-        assert!(begun.load(Ordering::Relaxed) < 40);
-        let sequential = factor_subtrees(None, &mut scratch, &subtrees, &handout, |_, _, i| {
-            if i == 5 {
-                Err(LinearSolverError::Singular)
-            } else {
+            |_, work| {
+                if let TopWork::Front(p) = work {
+                    taken.push(p);
+                }
                 Ok(())
-            }
-        });
+            },
+        );
         assert_eq!(sequential, Err(LinearSolverError::Singular));
+        assert_eq!(taken, vec![0, 1, 2, 3, 4]);
     }
 }

@@ -14,8 +14,10 @@
 //!
 //! A task is a list of whole subtrees, each of which is factorized on its own (its fronts
 //! need nothing from outside it), so the factorization hands the subtrees out one at a
-//! time, heaviest first, to whichever thread is free: the tasks fix the work's split for
-//! the solves, the subtrees are what the factorization hands out.
+//! time to whichever thread is free, highest priority first (a subtree's own work and that
+//! of the top's fronts that wait for it), while the calling thread also walks the top as
+//! far as the finished subtrees allow: the tasks fix the work's split for the solves, the
+//! subtrees are what the factorization hands out.
 
 use std::ops::Range;
 
@@ -105,11 +107,29 @@ impl Schedule {
             task_subtrees.push(first_subtree..subtrees.len());
             task_begin.push(order.len());
         }
-        // Heaviest first (ties by index): whichever thread is free takes the next, so the
-        // last ones taken, which decide when both are done, are the lightest.
+        // A subtree's priority: its own work and that of the top's fronts from its parent to
+        // the root, which cannot begin before it is done (the longest path through it, the
+        // "upward rank" of list scheduling). Highest first, ties by index.
+        let mut parent = vec![usize::MAX; ns];
+        for (s, kids) in children.iter().enumerate() {
+            for &c in kids {
+                parent[c] = s;
+            }
+        }
+        let mut above = vec![0.0; ns];
+        for &s in postorder.iter().rev() {
+            if in_task[s] == usize::MAX {
+                let p = parent[s];
+                above[s] = cost(s) + if p == usize::MAX { 0.0 } else { above[p] };
+            }
+        }
+        let priority = |i: usize| {
+            let r = order[subtrees[i].end - 1];
+            let p = parent[r];
+            work[r] + if p == usize::MAX { 0.0 } else { above[p] }
+        };
         let mut handout: Vec<usize> = (0..subtrees.len()).collect();
-        let root_work = |i: usize| work[order[subtrees[i].end - 1]];
-        handout.sort_by(|&a, &b| root_work(b).total_cmp(&root_work(a)).then(a.cmp(&b)));
+        handout.sort_by(|&a, &b| priority(b).total_cmp(&priority(a)).then(a.cmp(&b)));
         let mut top_plan = Vec::new();
         for &s in postorder {
             if in_task[s] == usize::MAX {
@@ -220,7 +240,8 @@ mod tests {
     }
 
     /// Three chains of 3, 1 and 2 fronts under a root: the longest is one task, the other two
-    /// the other (in postorder), and the threads are handed them heaviest first.
+    /// the other (in postorder), and the threads are handed them heaviest first (the top is
+    /// the root alone, above all three).
     #[test]
     fn subtrees_are_handed_out_heaviest_first() {
         // 0 <- 1 <- 2 (a), 3 (b), 4 <- 5 (c), all under 6.
@@ -239,6 +260,32 @@ mod tests {
         assert_eq!(s.subtrees, vec![0..3, 3..4, 4..6]);
         assert_eq!(s.task_subtrees, vec![0..1, 1..3]);
         assert_eq!(s.handout, vec![0, 2, 1]);
+    }
+
+    /// A subtree's priority counts the top's fronts that wait for it: b (one front) hangs
+    /// under the top front 4 (cost 1.5) and the root, c (two fronts) under the root alone,
+    /// so b goes before c, though c is heavier.
+    #[test]
+    fn subtrees_low_under_the_top_go_first() {
+        // 0 <- 1 <- 2 (a) and 3 (b) under 4; 5 <- 6 (c); 4 and 6 under the root 7.
+        let children = vec![
+            vec![],
+            vec![0],
+            vec![1],
+            vec![],
+            vec![2, 3],
+            vec![],
+            vec![5],
+            vec![4, 6],
+        ];
+        let is_root = [false, false, false, false, false, false, false, true];
+        let postorder = [0, 1, 2, 3, 4, 5, 6, 7];
+        let cost = |s: usize| if s == 4 { 1.5e5 } else { 1e5 };
+        let s = Schedule::new(&postorder, &children, &is_root, cost, 2);
+        assert_eq!(s.subtrees, vec![0..3, 3..4, 4..6]);
+        assert_eq!(s.task_subtrees, vec![0..1, 1..3]);
+        // a: 3 + 1.5 + 1, b: 1 + 1.5 + 1, c: 2 + 1.
+        assert_eq!(s.handout, vec![0, 1, 2]);
     }
 
     /// A single chain cannot be split (no cut saves 20 %), and neither can a small tree or
