@@ -1599,6 +1599,17 @@ fn run_tasks<T: Send>(
     }
 }
 
+/// Sets the flag when dropped during a panic's unwinding.
+struct FailOnUnwind<'a>(&'a AtomicBool);
+
+impl Drop for FailOnUnwind<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.store(true, Ordering::Release);
+        }
+    }
+}
+
 /// A step of the top for [`factor_tree`]'s `top`: factorize the front at this execution
 /// position, or take the contribution block these factors of a subtree left for its parent.
 enum TopWork<'a> {
@@ -1636,6 +1647,9 @@ fn factor_tree(
     let first_open = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
     let run = |scratch: &mut FrontScratch, i: usize| {
+        // A job that panics on the worker would leave this thread waiting for its subtree:
+        // the guard marks the failure while unwinding (the panic is resumed by `join`).
+        let _guard = FailOnUnwind(&failed);
         let result = job(scratch, &mut locked(&subtrees[i]), i);
         match result {
             Ok(()) => done[i].store(true, Ordering::Release),
@@ -1643,12 +1657,15 @@ fn factor_tree(
         }
         result
     };
-    let claim = |i: usize| !taken[i].swap(true, Ordering::AcqRel);
+    // (A plain load first: most of the subtrees a scan passes are taken already.)
+    let claim =
+        |i: usize| !taken[i].load(Ordering::Relaxed) && !taken[i].swap(true, Ordering::AcqRel);
     let next_open = || {
         let from = first_open.load(Ordering::Acquire);
-        let position = (from..handout.len()).find(|&q| claim(handout[q]))?;
-        first_open.fetch_max(position + 1, Ordering::AcqRel);
-        Some(handout[position])
+        // Taken stays taken: what one scan passes, no later one needs to look at.
+        let found = (from..handout.len()).find(|&q| claim(handout[q]));
+        first_open.fetch_max(found.map_or(handout.len(), |q| q + 1), Ordering::AcqRel);
+        found.map(|q| handout[q])
     };
     let run_open = |scratch: &mut FrontScratch| {
         while !failed.load(Ordering::Acquire) {
@@ -2314,5 +2331,47 @@ mod tests {
         );
         assert_eq!(sequential, Err(LinearSolverError::Singular));
         assert_eq!(taken, vec![0, 1, 2, 3, 4]);
+    }
+
+    /// A job that panics on the worker, on a subtree the top waits for, is resumed as a
+    /// panic here instead of leaving this thread waiting for the subtree forever.
+    #[test]
+    fn a_panic_on_the_worker_is_resumed_not_waited_for() {
+        use std::time::Duration;
+        let (sender, receiver) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let worker = SpinningWorker::start(Duration::from_millis(50), false).unwrap();
+            let subtrees: Vec<Mutex<Sequence>> = (0..4).map(|_| Mutex::default()).collect();
+            let mut scratch: [FrontScratch; 2] = Default::default();
+            let here = std::thread::current().id();
+            // The top's first front takes long enough for the worker to take subtree 3.
+            let plan = [TopStep::Front(0), TopStep::Contribution { subtree: 3 }];
+            let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                factor_tree(
+                    Some(&worker),
+                    &mut scratch,
+                    &subtrees,
+                    &[3, 2, 1, 0],
+                    &plan,
+                    |_, _, i| {
+                        if std::thread::current().id() != here && i == 3 {
+                            panic!("a bug in subtree {i}");
+                        }
+                        Ok(())
+                    },
+                    |_, work| {
+                        if let TopWork::Front(_) = work {
+                            std::thread::sleep(Duration::from_millis(100));
+                        }
+                        Ok(())
+                    },
+                )
+            }));
+            let _ = sender.send(outcome.is_err());
+        });
+        let panicked = receiver
+            .recv_timeout(Duration::from_secs(10))
+            .expect("the factorization waited for the panicked subtree");
+        assert!(panicked);
     }
 }
