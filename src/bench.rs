@@ -149,9 +149,9 @@ pub fn measure(
 /// between machines by factors, so a figure is only worth its machine) and followed by the
 /// host check before and after it (how undisturbed the core was).
 pub fn run(base: &RunConfig, repeat: usize, vs_ipopt: bool) -> Result<String, JumpError> {
-    let before = host_check();
+    let before = host_check_beside();
     let rows = measure(base, repeat, vs_ipopt)?;
-    let after = host_check();
+    let after = host_check_beside();
     Ok(format!(
         "{}\n{}\nhost check before the solves: {before}\nhost check after the solves:  {after}\n",
         machine(),
@@ -196,6 +196,55 @@ pub fn host_check() -> HostCheck {
     HostCheck {
         best_ms: times[0],
         median_ms: times[times.len() / 2],
+    }
+}
+
+/// The host check on this thread and, at the same time, on a second one (if the machine has
+/// a second CPU): the two-thread factorization needs both CPUs, and on a shared virtual
+/// machine the host can slow either down alone. On the 2026-12-17 machine three
+/// `spinejump bench --vs-ipopt` runs whose one-thread check was undisturbed (0.42–0.45 ms at
+/// best) had two-thread solves at 0.95–1.18 × their one-thread time (0.58–0.75 × in other
+/// runs); with this check, in four runs, the two threads loaded at once had medians of
+/// 0.79–1.09 ms, and a scratch program timing the load on two threads at once found one at
+/// 0.50–0.52 ms and the other at 0.92–1.06 ms in the same second.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HostChecks {
+    pub this_thread: HostCheck,
+    pub second_thread: Option<HostCheck>,
+}
+
+/// [`host_check`] on this thread and on a second thread started at the same moment.
+pub fn host_check_beside() -> HostChecks {
+    let two_cpus = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
+    if !two_cpus {
+        return HostChecks {
+            this_thread: host_check(),
+            second_thread: None,
+        };
+    }
+    let start = std::sync::Barrier::new(2);
+    std::thread::scope(|scope| {
+        let second = scope.spawn(|| {
+            start.wait();
+            host_check()
+        });
+        start.wait();
+        let this_thread = host_check();
+        HostChecks {
+            this_thread,
+            // (The load cannot panic; a failed spawn would have panicked above.)
+            second_thread: second.join().ok(),
+        }
+    })
+}
+
+impl std::fmt::Display for HostChecks {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "this thread: {}", self.this_thread)?;
+        if let Some(second) = &self.second_thread {
+            write!(f, "; a second thread at the same time: {second}")?;
+        }
+        Ok(())
     }
 }
 

@@ -86,3 +86,22 @@ fn the_host_check_times_its_load() {
     );
     assert!(line.contains("x the best"), "{line}");
 }
+
+/// With a second CPU the check also runs on a second thread at the same time, and its line
+/// names both.
+#[test]
+fn the_host_check_runs_beside_a_second_thread() {
+    let c = spinejump::bench::host_check_beside();
+    assert!(c.this_thread.best_ms > 0.0, "{c:?}");
+    let two_cpus = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
+    assert_eq!(c.second_thread.is_some(), two_cpus, "{c:?}");
+    let line = c.to_string();
+    assert!(line.starts_with("this thread: a 256 KB"), "{line}");
+    if let Some(second) = c.second_thread {
+        assert!(second.median_ms >= second.best_ms, "{c:?}");
+        assert!(
+            line.contains("; a second thread at the same time: a 256 KB"),
+            "{line}"
+        );
+    }
+}
