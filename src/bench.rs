@@ -203,10 +203,10 @@ pub fn host_check() -> HostCheck {
 /// a second CPU): the two-thread factorization needs both CPUs, and on a shared virtual
 /// machine the host can slow either down alone. On the 2026-12-17 machine three
 /// `spinejump bench --vs-ipopt` runs whose one-thread check was undisturbed (0.42–0.45 ms at
-/// best) had two-thread solves at 0.95–1.18 × their one-thread time (0.58–0.75 × in other
-/// runs); with this check, in four runs, the two threads loaded at once had medians of
-/// 0.79–1.09 ms, and a scratch program timing the load on two threads at once found one at
-/// 0.50–0.52 ms and the other at 0.92–1.06 ms in the same second.
+/// best) had two-thread solves at 0.65–1.18 × their one-thread time; with this check, in
+/// four runs, the two threads loaded at once had medians of 0.79–1.09 ms, and a scratch
+/// program timing the load on two threads at once found one at 0.50–0.52 ms and the other
+/// at 0.92–1.06 ms in the same second.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HostChecks {
     pub this_thread: HostCheck,
