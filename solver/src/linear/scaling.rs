@@ -8,6 +8,7 @@
 //! magnitude, as KKT matrices of badly scaled NLPs do.
 
 use super::parts::{entry_owners, DisjointWrites};
+use super::vector_width::with_avx2;
 use super::{
     Inertia, LinearSolver, LinearSolverError, SpinningWorker, SymmetricPattern, SEPARATOR,
 };
@@ -50,15 +51,25 @@ impl Equilibration {
             }
             // The divisions in a loop of their own, which runs several to an instruction
             // (they were a third of a sweep's time).
-            for (s, &r) in root.iter_mut().zip(row_max.iter()) {
-                *s = root_of(r);
-            }
+            roots_of(row_max, root);
             for (di, &s) in d.iter_mut().zip(root.iter()) {
                 *di /= s;
             }
             if row_max.iter().all(|&r| is_balanced(r)) {
                 break;
             }
+        }
+    }
+}
+
+with_avx2! {
+    /// `root[i] = root_of(row_max[i])`. The baseline copy takes one scalar square root at
+    /// a time (a fifth of a serial sweep); the AVX2 copy four (the serial sweeps of the
+    /// hybrid's 100th KKT matrix about 0.9 × as long, lower in 7 of 8 interleaved runs of a
+    /// scratch loop).
+    fn roots_of(row_max: &[f64], root: &mut [f64]) {
+        for (s, &r) in root.iter_mut().zip(row_max) {
+            *s = root_of(r);
         }
     }
 }
@@ -580,5 +591,30 @@ mod tests {
         for r in &row_max[..3] {
             assert!((r - 1.0).abs() <= 0.1, "{row_max:?}");
         }
+    }
+
+    /// The AVX2 copy of the roots' loop gives the baseline's bits (a correctly rounded
+    /// square root either way), on rows of all kinds: zero, tiny, huge and ordinary.
+    #[test]
+    fn avx2_roots_give_the_baseline_bits() {
+        let n = 37;
+        let entries: Vec<(usize, usize)> = (0..n)
+            .flat_map(|i| [(i, i), (i, (i * 7 + 3) % n)])
+            .collect();
+        let (p, pos) = SymmetricPattern::from_entries(n, &entries);
+        let mut values = vec![0.0; p.nnz()];
+        for (k, &at) in pos.iter().enumerate() {
+            let magnitude = [1e-300, 1e-9, 0.37, 3.0, 1e8, 1e300][k % 6];
+            values[at] = if k % 11 == 5 {
+                0.0
+            } else {
+                magnitude * (1.0 + k as f64 / 7.0)
+            };
+        }
+        let dispatched = ruiz_scaling(&p, &values, 3);
+        let baseline = super::super::vector_width::with_baseline(|| ruiz_scaling(&p, &values, 3));
+        let bits = |d: &[f64]| d.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&dispatched), bits(&baseline));
+        assert!(dispatched.iter().all(|v| v.is_finite() && *v > 0.0));
     }
 }

@@ -1,6 +1,6 @@
-//! The dense kernels of the factorization compiled twice: for the baseline x86-64 (SSE2, two
-//! `f64` per instruction) and for AVX2 (four), the AVX2 copy chosen at run time when the CPU
-//! has it. A binary built here then runs on any x86-64 machine, which `-C target-cpu=native`
+//! The dense kernels of the factorization (and the equilibration's square roots) compiled
+//! twice: for the baseline x86-64 (SSE2, two `f64` per instruction) and for AVX2 (four), the
+//! AVX2 copy chosen at run time when the CPU has it. A binary built here then runs on any x86-64 machine, which `-C target-cpu=native`
 //! would not promise (a cluster's login node and its compute nodes can differ).
 //!
 //! Both copies compute the same bits: the kernels are element-wise products and differences
