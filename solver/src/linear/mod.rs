@@ -271,9 +271,11 @@ pub(crate) fn block_inertia(d: &[f64], subdiag: &[f64]) -> Option<Inertia> {
 }
 
 /// Whether every entry of `values` is finite (neither NaN nor infinite), tested on the
-/// exponent bits with one branch per 16 entries so that the test vectorizes: the factorizations
-/// check every matrix they are handed, and `iter().all(is_finite)` branched per entry (about
-/// 9 µs against 3 µs on the jump's 13 822 KKT values, a scratch loop).
+/// exponent bits with one branch per 16 entries: the factorizations check every matrix they
+/// are handed, and `iter().any(|v| !v.is_finite())` branched per entry (200 one-thread
+/// factorizations of the hybrid's 100th KKT matrix, two checks each: 1.719 G instructions
+/// in all before, 1.699 G with this; a scratch loop timed 8–11 µs against 3 µs per check on
+/// its 13 822 values).
 pub(crate) fn all_finite(values: &[f64]) -> bool {
     const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
     let not_finite = |x: &f64| x.to_bits() & EXPONENT == EXPONENT;
