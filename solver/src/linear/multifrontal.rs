@@ -1624,7 +1624,7 @@ enum TopWork<'a> {
 /// `Schedule::new`); this thread also walks the top's plan, each step as soon as it can: a
 /// contribution block waits for its subtree, and while it waits this thread factorizes
 /// that subtree if nobody has taken it yet, else the next one not taken. So the top's
-/// fronts (a long chain on the rigid jump's tree, a third of its work) run while the
+/// fronts (a long chain on the rigid jump's tree, 28 % of its work) run while the
 /// other thread still factorizes subtrees, where they used to wait for all of them. Which
 /// thread factorizes a subtree, and when, never changes its arithmetic, and the top's
 /// steps keep their order: the bits are those of one thread doing everything in turn.
