@@ -274,7 +274,7 @@ pub(crate) fn block_inertia(d: &[f64], subdiag: &[f64]) -> Option<Inertia> {
 /// exponent bits with one branch per 16 entries: the factorizations check every matrix they
 /// are handed, and `iter().any(|v| !v.is_finite())` branched per entry (200 one-thread
 /// factorizations of the hybrid's 100th KKT matrix, two checks each: 1.719 G instructions
-/// in all before, 1.699 G with this; a scratch loop timed 8–11 µs against 3 µs per check on
+/// in all before, 1.699 G with this; a scratch loop timed 8–11 µs against 3–7 µs per check on
 /// its 13 822 values).
 pub(crate) fn all_finite(values: &[f64]) -> bool {
     const EXPONENT: u64 = 0x7ff0_0000_0000_0000;

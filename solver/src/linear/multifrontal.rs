@@ -429,16 +429,24 @@ impl LinearSolver for Multifrontal {
 
     fn factorize(&mut self, values: &[f64]) -> Result<Inertia, LinearSolverError> {
         self.factored = false;
+        // The values' length and finiteness, checked once for the analysis (which waits for
+        // the first values) and the numeric phase alike.
+        let usage = |expected| LinearSolverError::Usage {
+            expected,
+            got: values.len(),
+        };
+        let expected = match (&self.pattern, &self.symbolic) {
+            (Some(pattern), _) => pattern.nnz(),
+            (None, Some(sym)) => sym.nnz,
+            (None, None) => return Err(usage(0)),
+        };
+        if values.len() != expected {
+            return Err(usage(expected));
+        }
+        if !super::all_finite(values) {
+            return Err(LinearSolverError::Singular);
+        }
         if let Some(pattern) = &self.pattern {
-            if values.len() != pattern.nnz() {
-                return Err(LinearSolverError::Usage {
-                    expected: pattern.nnz(),
-                    got: values.len(),
-                });
-            }
-            if !super::all_finite(values) {
-                return Err(LinearSolverError::Singular);
-            }
             let fwd = paired_amd_order(pattern, values, WEAK_DIAGONAL)
                 .map_err(LinearSolverError::Analysis)?;
             // The paired order should always give a consistent assembly tree; should faer's
@@ -450,19 +458,7 @@ impl LinearSolver for Multifrontal {
             self.symbolic = Some(symbolic);
             self.pattern = None;
         }
-        let sym = self.symbolic.as_ref().ok_or(LinearSolverError::Usage {
-            expected: 0,
-            got: values.len(),
-        })?;
-        if values.len() != sym.nnz {
-            return Err(LinearSolverError::Usage {
-                expected: sym.nnz,
-                got: values.len(),
-            });
-        }
-        if !super::all_finite(values) {
-            return Err(LinearSolverError::Singular);
-        }
+        let sym = self.symbolic.as_ref().ok_or(usage(0))?;
         if self.params.parallel_subtrees && sym.task_subtrees.len() == 2 && !self.worker_tried {
             self.worker_tried = true;
             // Inside a rayon job of a pool with several threads (a sweep, multi-start) the
