@@ -323,6 +323,12 @@ struct Numeric {
     /// [`factor_tree`]); the locks are taken once or twice per subtree and factorization.
     subtrees: Vec<Mutex<Sequence>>,
     tasks: Vec<TaskSolve>,
+    /// The task whose share of a solve this thread takes when the worker takes the other:
+    /// the one with more stored factors (set by each factorization). The solve's two tasks
+    /// are balanced for the factorization's work, not the solve's, and a thread that ends
+    /// first waits for the other's hand-back; on the rigid's and the hybrid's KKT matrices
+    /// the larger share here made a two-thread solve 0.95–0.97 × as long.
+    solve_lead: usize,
     x: Vec<f64>,
     /// A front's entries of `x` in the top's solve.
     local: Vec<f64>,
@@ -1576,17 +1582,24 @@ fn subtract_products_columns(
 }
 
 /// Runs `job` on every task, two at a time on the `worker` and this thread if there is a
-/// worker (in the task order otherwise); returns the first failure in task order.
+/// worker, this thread taking task `lead` (in the task order otherwise); returns the first
+/// failure in task order.
 fn run_tasks<T: Send>(
     worker: Option<&SpinningWorker>,
     tasks: &mut [T],
+    lead: usize,
     job: impl Fn(usize, &mut T) -> Result<(), LinearSolverError> + Sync,
 ) -> Result<(), LinearSolverError> {
     match (worker, tasks) {
         (Some(worker), [first, second]) => {
             let job = &job;
-            let (r1, r0) = worker.join(|| job(1, second), || job(0, first));
-            r0.and(r1)
+            if lead == 0 {
+                let (r1, r0) = worker.join(|| job(1, second), || job(0, first));
+                r0.and(r1)
+            } else {
+                let (r0, r1) = worker.join(|| job(0, first), || job(1, second));
+                r0.and(r1)
+            }
         }
         (_, tasks) => tasks
             .iter_mut()
@@ -1771,6 +1784,19 @@ impl Numeric {
                     .map(|c| &*unlocked(c)),
             );
         }
+        let mut stored = |range: &Range<usize>| -> usize {
+            self.subtrees[range.clone()]
+                .iter_mut()
+                .map(|c| {
+                    let store = &unlocked(c).store;
+                    store.l.len() + store.rows.len()
+                })
+                .sum()
+        };
+        self.solve_lead = match sym.task_subtrees.as_slice() {
+            [first, second] if stored(second) > stored(first) => 1,
+            _ => 0,
+        };
         let top = &self.top;
         let mut inertia = top.inertia;
         self.delayed = top.delayed;
@@ -1794,7 +1820,7 @@ impl Numeric {
         // Forward: each task starts from its own rows of `x` and zeros in the top's rows.
         {
             let x = &*x;
-            let _ = run_tasks(worker, &mut self.tasks, |t, ws| {
+            let _ = run_tasks(worker, &mut self.tasks, self.solve_lead, |t, ws| {
                 ws.y.resize(sym.n, 0.0);
                 let own = &subtrees[sym.task_subtrees[t].clone()];
                 for g in eliminated_rows(own) {
@@ -1822,7 +1848,7 @@ impl Numeric {
         // Backward: each task reads the top's solved rows and writes only its own.
         {
             let x = &*x;
-            let _ = run_tasks(worker, &mut self.tasks, |t, ws| {
+            let _ = run_tasks(worker, &mut self.tasks, self.solve_lead, |t, ws| {
                 let own = &subtrees[sym.task_subtrees[t].clone()];
                 for g in eliminated_rows(own).chain(ws.top_rows.iter().copied()) {
                     ws.y[g] = x[g];
@@ -2216,6 +2242,33 @@ mod tests {
             };
             assert_eq!(pivots(&one), pivots(&two));
             std::thread::sleep(WORKER_SPIN * 2);
+        }
+    }
+
+    /// The solve's task `lead` always runs on the calling thread (the worker gets the other
+    /// one, or the caller runs both), either way round; the first failure in task order is
+    /// returned, whichever thread ran it.
+    #[test]
+    fn the_calling_thread_takes_the_lead_task_of_a_solve() {
+        use std::thread::{self, ThreadId};
+        let worker = SpinningWorker::start(std::time::Duration::from_millis(50), false).unwrap();
+        let here = thread::current().id();
+        for lead in [0, 1] {
+            for _ in 0..20 {
+                let mut ran: [Option<ThreadId>; 2] = [None, None];
+                run_tasks(Some(&worker), &mut ran, lead, |_, r| {
+                    *r = Some(thread::current().id());
+                    Ok(())
+                })
+                .unwrap();
+                assert_eq!(ran[lead], Some(here), "lead {lead}");
+                assert!(ran[1 - lead].is_some());
+            }
+            let mut tasks = [0usize, 1];
+            let failure = run_tasks(Some(&worker), &mut tasks, lead, |t, _| {
+                Err(LinearSolverError::Analysis(format!("task {t}")))
+            });
+            assert_eq!(failure, Err(LinearSolverError::Analysis("task 0".into())));
         }
     }
 
