@@ -259,11 +259,23 @@ impl FactorStore {
 /// A contribution block waiting for its parent on the contribution stack: `m` rows (the
 /// first `n_delayed` of them delayed pivots) at `cb_rows[row_start..]`, and the lower
 /// triangle of the dense Schur complement packed by columns at `cb_values[value_start..]`.
+/// On the top's stack a block can instead be a subtree's (`subtree`), which holds it as
+/// the only block of its own stack: the parent reads it there, once the subtree is done,
+/// and the top keeps only its place (`row_start` and `value_start` then mark where the
+/// top's arrays stood, for the pop).
 #[derive(Clone, Copy)]
 struct Contribution {
     row_start: usize,
     value_start: usize,
     m: usize,
+    n_delayed: usize,
+    subtree: Option<usize>,
+}
+
+/// A contribution block's rows and packed values.
+struct BlockView<'a> {
+    rows: &'a [usize],
+    values: &'a [f64],
     n_delayed: usize,
 }
 
@@ -1139,7 +1151,7 @@ impl Sequence {
         self.reset();
         let result = sym.order[range]
             .iter()
-            .try_for_each(|&s| self.factor_node(scratch, sym, values, u, s));
+            .try_for_each(|&s| self.factor_node(scratch, sym, values, u, s, &[]));
         if result.is_err() {
             scratch.pos.fill(usize::MAX);
         }
@@ -1150,25 +1162,48 @@ impl Sequence {
         result
     }
 
-    /// Pushes a copy of the contribution block `other` (a factorized subtree) left for its
-    /// root's parent onto this sequence's stack.
-    fn take_contribution(&mut self, other: &Sequence) {
-        debug_assert_eq!(other.stack.len(), 1);
-        let cb = other.stack[0];
-        let values = cb.m * (cb.m + 1) / 2;
+    /// Pushes the place of the contribution block that subtree `subtree` leaves for its
+    /// root's parent onto this sequence's (the top's) stack; the parent reads the block from
+    /// the subtree (see [`Contribution`]), which need not be factorized yet.
+    fn push_subtree_block(&mut self, subtree: usize) {
         self.stack.push(Contribution {
             row_start: self.cb_rows.len(),
             value_start: self.cb_values.len(),
-            ..cb
+            m: 0,
+            n_delayed: 0,
+            subtree: Some(subtree),
         });
-        self.cb_rows
-            .extend_from_slice(&other.cb_rows[cb.row_start..cb.row_start + cb.m]);
-        self.cb_values
-            .extend_from_slice(&other.cb_values[cb.value_start..cb.value_start + values]);
+    }
+
+    /// Calls `f` with the contribution block `cb` of this sequence's stack, read from its
+    /// subtree in `external` when it is a subtree's (whose lock is held meanwhile).
+    fn with_block<R>(
+        &self,
+        cb: &Contribution,
+        external: &[Mutex<Sequence>],
+        f: impl FnOnce(BlockView<'_>) -> R,
+    ) -> R {
+        fn view<'a>(owner: &'a Sequence, cb: &Contribution) -> BlockView<'a> {
+            BlockView {
+                rows: &owner.cb_rows[cb.row_start..cb.row_start + cb.m],
+                values: &owner.cb_values[cb.value_start..cb.value_start + cb.m * (cb.m + 1) / 2],
+                n_delayed: cb.n_delayed,
+            }
+        }
+        match cb.subtree {
+            None => f(view(self, cb)),
+            Some(i) => {
+                let owner = locked(&external[i]);
+                debug_assert_eq!(owner.stack.len(), 1);
+                let own = owner.stack[0];
+                f(view(&owner, &own))
+            }
+        }
     }
 
     /// Assembles, factorizes and stores front `s`; its children's contribution blocks are the
-    /// top `n_children[s]` of the stack, and its own is pushed there (unless it is a root).
+    /// top `n_children[s]` of the stack (those of subtrees read from `external`, which
+    /// must be factorized by now), and its own is pushed there (unless it is a root).
     fn factor_node(
         &mut self,
         scratch: &mut FrontScratch,
@@ -1176,12 +1211,13 @@ impl Sequence {
         values: &[f64],
         u: f64,
         s: usize,
+        external: &[Mutex<Sequence>],
     ) -> Result<(), LinearSolverError> {
         // The front's rows and pivots are appended to the store (its span is recorded once
         // the front is eliminated); `assemble` needs `self` too, so the rows are lent out.
         let mut all_rows = std::mem::take(&mut self.store.rows);
         let first_row = all_rows.len();
-        let nfs = self.assemble(scratch, sym, values, s, &mut all_rows);
+        let nfs = self.assemble(scratch, sym, values, s, external, &mut all_rows);
         let rows = &mut all_rows[first_row..];
         let nf = rows.len();
         let store = &mut self.store;
@@ -1238,20 +1274,23 @@ impl Sequence {
 
     /// Builds front `s` in `front` (its global rows appended to `all_rows`; `pos` maps them
     /// back) from the original entries of its columns and its children's contribution
-    /// blocks, which it pops off the stack. Returns the number of fully summed rows
-    /// (delayed, then own columns).
+    /// blocks (subtrees' in `external`), which it pops off the stack. Returns the number of
+    /// fully summed rows (delayed, then own columns).
     fn assemble(
         &mut self,
         scratch: &mut FrontScratch,
         sym: &Symbolic,
         values: &[f64],
         s: usize,
+        external: &[Mutex<Sequence>],
         all_rows: &mut Vec<usize>,
     ) -> usize {
         let kids = self.stack.len() - sym.n_children[s];
         let first_row = all_rows.len();
         for cb in &self.stack[kids..] {
-            all_rows.extend_from_slice(&self.cb_rows[cb.row_start..cb.row_start + cb.n_delayed]);
+            self.with_block(cb, external, |block| {
+                all_rows.extend_from_slice(&block.rows[..block.n_delayed]);
+            });
         }
         let (b, e) = (sym.sn_begin[s], sym.sn_begin[s + 1]);
         all_rows.extend(b..e);
@@ -1291,15 +1330,12 @@ impl Sequence {
         // the parent's delayed block in order, the rest ascending like the parent's rows), so
         // its packed lower triangle lands in the parent's lower triangle column by column.
         for cb in &self.stack[kids..] {
-            let m = cb.m;
-            child_pos.clear();
-            child_pos.extend(
-                self.cb_rows[cb.row_start..cb.row_start + m]
-                    .iter()
-                    .map(|&g| pos[g]),
-            );
-            debug_assert!(child_pos.windows(2).all(|w| w[0] < w[1]));
-            extend_add(front, nf, child_pos, &self.cb_values[cb.value_start..]);
+            self.with_block(cb, external, |block| {
+                child_pos.clear();
+                child_pos.extend(block.rows.iter().map(|&g| pos[g]));
+                debug_assert!(child_pos.windows(2).all(|w| w[0] < w[1]));
+                extend_add(front, nf, child_pos, block.values);
+            });
         }
         // The children's blocks are consumed: pop them (they are on top of the stack).
         if let Some(first) = self.stack.get(kids).copied() {
@@ -1326,6 +1362,7 @@ impl Sequence {
             value_start: self.cb_values.len(),
             m,
             n_delayed: nfs - ne,
+            subtree: None,
         });
         self.cb_rows.extend_from_slice(&rows[ne..]);
         // One reservation, then a `memcpy` per column: 2.8 % fewer instructions in the whole
@@ -1620,10 +1657,11 @@ impl Drop for FailOnUnwind<'_> {
 }
 
 /// A step of the top for [`factor_tree`]'s `top`: factorize the front at this execution
-/// position, or take the contribution block these factors of a subtree left for its parent.
-enum TopWork<'a> {
+/// position (every subtree it reads is factorized by then), or put the place of this
+/// subtree's contribution block on the top's stack.
+enum TopWork {
     Front(usize),
-    Contribution(&'a Sequence),
+    SubtreeBlock(usize),
 }
 
 /// Factorizes every subtree with `job(scratch, factors, index)` and the top with
@@ -1631,12 +1669,13 @@ enum TopWork<'a> {
 /// `worker`, the top beside the subtrees. The subtrees are taken by whichever thread is
 /// free in the order of `handout` (all of them, highest priority first, see
 /// `Schedule::new`); this thread also walks the top's plan, each step as soon as it can: a
-/// contribution block waits for its subtree, and while it waits this thread factorizes
-/// that subtree if nobody has taken it yet, else the next one not taken. So the top's
-/// fronts (a long chain on the rigid jump's tree, 28 % of its work) run while the
-/// other thread still factorizes subtrees, where they used to wait for all of them. Which
-/// thread factorizes a subtree, and when, never changes its arithmetic, and the top's
-/// steps keep their order: the bits are those of one thread doing everything in turn.
+/// front waits for the subtrees whose blocks it reads (the plan's `Await` steps), and
+/// while it waits this thread factorizes such a subtree if nobody has taken it yet, else
+/// the next one not taken. So the top's fronts (a long chain on the rigid jump's tree, 28 %
+/// of its work) run while the other thread still factorizes subtrees, the largest of which
+/// only the root needs. Which thread factorizes a subtree, and when, never changes its
+/// arithmetic, and the top's steps keep their order: the bits are those of one thread
+/// doing everything in turn.
 /// Returns the first failure this thread met, else the worker's; after a failure no new
 /// subtree is begun.
 fn factor_tree(
@@ -1646,7 +1685,7 @@ fn factor_tree(
     handout: &[usize],
     plan: &[TopStep],
     job: impl Fn(&mut FrontScratch, &mut Sequence, usize) -> Result<(), LinearSolverError> + Sync,
-    mut top: impl FnMut(&mut FrontScratch, TopWork<'_>) -> Result<(), LinearSolverError>,
+    mut top: impl FnMut(&mut FrontScratch, TopWork) -> Result<(), LinearSolverError>,
 ) -> Result<(), LinearSolverError> {
     debug_assert_eq!(handout.len(), subtrees.len());
     let [mine, theirs] = scratch;
@@ -1687,7 +1726,8 @@ fn factor_tree(
         for &step in plan {
             match step {
                 TopStep::Front(p) => top(scratch, TopWork::Front(p)),
-                TopStep::Contribution { subtree } => {
+                TopStep::Contribution { subtree } => top(scratch, TopWork::SubtreeBlock(subtree)),
+                TopStep::Await { subtree } => {
                     while !done[subtree].load(Ordering::Acquire) {
                         if failed.load(Ordering::Acquire) {
                             // The failure is the other thread's, returned with its result.
@@ -1703,7 +1743,7 @@ fn factor_tree(
                             None => std::hint::spin_loop(),
                         }
                     }
-                    top(scratch, TopWork::Contribution(&locked(&subtrees[subtree])))
+                    Ok(())
                 }
             }
             .inspect_err(|_| failed.store(true, Ordering::Release))?;
@@ -1754,19 +1794,22 @@ impl Numeric {
         }
         let top = &mut self.top;
         top.reset();
+        let subtrees = &self.subtrees;
         let result = factor_tree(
             worker,
             &mut self.scratch,
-            &self.subtrees,
+            subtrees,
             &sym.handout,
             &sym.top_plan,
             |scratch, factors, i| {
                 factors.factor_fronts(scratch, sym, values, u, sym.subtrees[i].clone())
             },
             |scratch, work| match work {
-                TopWork::Front(p) => top.factor_node(scratch, sym, values, u, sym.order[p]),
-                TopWork::Contribution(subtree) => {
-                    top.take_contribution(subtree);
+                TopWork::Front(p) => {
+                    top.factor_node(scratch, sym, values, u, sym.order[p], subtrees)
+                }
+                TopWork::SubtreeBlock(subtree) => {
+                    top.push_subtree_block(subtree);
                     Ok(())
                 }
             },
@@ -2286,12 +2329,19 @@ mod tests {
         let subtrees: Vec<Mutex<Sequence>> = (0..count).map(|_| Mutex::default()).collect();
         let mut scratch: [FrontScratch; 2] = Default::default();
         let here = std::thread::current().id();
-        // A chain: top front `i` takes subtree `i`'s block; the hand-out starts at the end.
+        // A chain: top front `i` reads subtree `i`'s block; the hand-out starts at the end.
         let plan: Vec<TopStep> = (0..count)
-            .flat_map(|i| [TopStep::Contribution { subtree: i }, TopStep::Front(i)])
+            .flat_map(|i| {
+                [
+                    TopStep::Contribution { subtree: i },
+                    TopStep::Await { subtree: i },
+                    TopStep::Front(i),
+                ]
+            })
             .collect();
         let handout: Vec<usize> = (0..count).rev().collect();
         let runs: Vec<AtomicUsize> = (0..count).map(|_| AtomicUsize::new(0)).collect();
+        let finished: Vec<AtomicBool> = (0..count).map(|_| AtomicBool::new(false)).collect();
         let order = [Mutex::new(Vec::new()), Mutex::new(Vec::new())];
         let mut steps = Vec::new();
         factor_tree(
@@ -2300,27 +2350,34 @@ mod tests {
             &subtrees,
             &handout,
             &plan,
-            |_, factors, i| {
+            |_, _, i| {
                 runs[i].fetch_add(1, Ordering::Relaxed);
-                factors.delayed = i;
                 let mine = std::thread::current().id() == here;
                 order[usize::from(mine)].lock().unwrap().push(i);
                 std::thread::sleep(Duration::from_millis(if mine { 1 } else { 20 }));
+                finished[i].store(true, Ordering::Release);
                 Ok(())
             },
             |_, work| {
                 steps.push(match work {
-                    TopWork::Front(p) => TopStep::Front(p),
-                    TopWork::Contribution(factors) => TopStep::Contribution {
-                        subtree: factors.delayed,
-                    },
+                    TopWork::Front(p) => {
+                        // A front runs only once the subtree whose block it reads is done.
+                        assert!(finished[p].load(Ordering::Acquire), "front {p} ran early");
+                        TopStep::Front(p)
+                    }
+                    TopWork::SubtreeBlock(subtree) => TopStep::Contribution { subtree },
                 });
                 Ok(())
             },
         )
         .unwrap();
         assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 1));
-        assert_eq!(steps, plan);
+        let without_waits: Vec<TopStep> = plan
+            .iter()
+            .copied()
+            .filter(|step| !matches!(step, TopStep::Await { .. }))
+            .collect();
+        assert_eq!(steps, without_waits);
         // The worker's subtrees come in the hand-out order; this thread took the chain's
         // from its start, faster than the worker from its end.
         let theirs = order[0].lock().unwrap().clone();
@@ -2394,7 +2451,7 @@ mod tests {
             let mut scratch: [FrontScratch; 2] = Default::default();
             let here = std::thread::current().id();
             // The top's first front takes long enough for the worker to take subtree 3.
-            let plan = [TopStep::Front(0), TopStep::Contribution { subtree: 3 }];
+            let plan = [TopStep::Front(0), TopStep::Await { subtree: 3 }];
             let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 factor_tree(
                     Some(&worker),

@@ -17,7 +17,9 @@
 //! time to whichever thread is free, highest priority first (a subtree's own work and that
 //! of the top's fronts that wait for it), while the calling thread also walks the top as
 //! far as the finished subtrees allow: the tasks fix the work's split for the solves, the
-//! subtrees are what the factorization hands out.
+//! subtrees are what the factorization hands out. The top's plan waits for a subtree only
+//! at the step of its parent, which reads the subtree's contribution block where the
+//! subtree left it.
 
 use std::ops::Range;
 
@@ -26,9 +28,15 @@ use std::ops::Range;
 pub(super) enum TopStep {
     /// Factorize the front at this execution position.
     Front(usize),
-    /// Take the contribution block the root of this subtree (an index of
-    /// [`Schedule::subtrees`]) left for its parent.
+    /// Put the place of the contribution block that the root of this subtree (an index of
+    /// [`Schedule::subtrees`]) leaves for its parent on the top's stack, where a block
+    /// computed in the top would be: the parent reads it from the subtree's own storage.
     Contribution { subtree: usize },
+    /// Wait until this subtree is factorized: placed just before the step of its parent,
+    /// the first that reads its block. So the top's fronts that do not need the subtree
+    /// run before it is done (on the rigid jump's tree the top's chain of 34 fronts does
+    /// not need the largest subtree until the root, but comes after it in postorder).
+    Await { subtree: usize },
 }
 
 /// The result of [`Schedule::new`]; see the fields of the same names in `Symbolic`.
@@ -133,6 +141,12 @@ impl Schedule {
         let mut top_plan = Vec::new();
         for &s in postorder {
             if in_task[s] == usize::MAX {
+                top_plan.extend(
+                    children[s]
+                        .iter()
+                        .filter_map(|&c| handover[c])
+                        .map(|subtree| TopStep::Await { subtree }),
+                );
                 top_plan.push(TopStep::Front(order.len()));
                 order.push(s);
             } else if let Some(subtree) = handover[s] {
@@ -230,13 +244,59 @@ mod tests {
             .flat_map(|r| s.subtrees[r.clone()].iter().cloned())
             .collect();
         assert_eq!(subtrees, vec![0..3, 3..6]);
-        let blocks = s
-            .top_plan
-            .iter()
-            .filter(|p| matches!(p, TopStep::Contribution { .. }))
-            .count();
-        assert_eq!(blocks, 2);
-        assert_eq!(s.top_plan.last(), Some(&TopStep::Front(6)));
+        assert_eq!(
+            s.top_plan,
+            vec![
+                TopStep::Contribution { subtree: 0 },
+                TopStep::Contribution { subtree: 1 },
+                TopStep::Await { subtree: 0 },
+                TopStep::Await { subtree: 1 },
+                TopStep::Front(6),
+            ]
+        );
+    }
+
+    /// The rigid jump's shape: a heavy subtree and a chain in the top with small subtrees
+    /// hanging from it, under the root. The plan places the heavy subtree's block first
+    /// (postorder) but waits for it only at the root, so the top's chain can be factorized
+    /// meanwhile; each small subtree is awaited just before the front it hangs from.
+    #[test]
+    fn the_top_waits_for_a_subtree_only_at_its_parent() {
+        // The heavy leaf 0 and the top front 8 under the root 9; the leaves 1, 2, 3 and
+        // the front 7 (over the leaves 4, 5, 6) under 8.
+        let mut children = vec![vec![]; 10];
+        children[7] = vec![4, 5, 6];
+        children[8] = vec![1, 2, 3, 7];
+        children[9] = vec![0, 8];
+        let mut is_root = [false; 10];
+        is_root[9] = true;
+        let postorder: Vec<usize> = (0..10).collect();
+        let cost = |s: usize| match s {
+            0 => 3e5,
+            7..=9 => 1e4,
+            _ => 1e5,
+        };
+        let s = Schedule::new(&postorder, &children, &is_root, cost, 2);
+        // Tasks {2, 7's subtree} and {0, 1, 3}; the top is 8 and 9.
+        assert_eq!(s.subtrees, vec![0..1, 1..5, 5..6, 6..7, 7..8]);
+        assert_eq!(&s.order[8..], &[8, 9]);
+        assert_eq!(
+            s.top_plan,
+            vec![
+                TopStep::Contribution { subtree: 2 },
+                TopStep::Contribution { subtree: 3 },
+                TopStep::Contribution { subtree: 0 },
+                TopStep::Contribution { subtree: 4 },
+                TopStep::Contribution { subtree: 1 },
+                TopStep::Await { subtree: 3 },
+                TopStep::Await { subtree: 0 },
+                TopStep::Await { subtree: 4 },
+                TopStep::Await { subtree: 1 },
+                TopStep::Front(8),
+                TopStep::Await { subtree: 2 },
+                TopStep::Front(9),
+            ]
+        );
     }
 
     /// Three chains of 3, 1 and 2 fronts under a root: the longest is one task, the other two
