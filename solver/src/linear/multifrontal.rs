@@ -308,6 +308,9 @@ struct Sequence {
     /// The rows this subtree's fronts eliminated (recorded with its factorization, for the
     /// solves; empty for the top).
     own_rows: Vec<usize>,
+    /// Whether the calling thread, not the worker, factorized this subtree last (see
+    /// [`Numeric::solve_lead`]).
+    on_caller: bool,
 }
 
 /// A parallel task's share of a solve.
@@ -335,11 +338,15 @@ struct Numeric {
     /// [`factor_tree`]); the locks are taken once or twice per subtree and factorization.
     subtrees: Vec<Mutex<Sequence>>,
     tasks: Vec<TaskSolve>,
-    /// The task whose share of a solve this thread takes when the worker takes the other:
-    /// the one with more stored factors (set by each factorization). The solve's two tasks
-    /// are balanced for the factorization's work, not the solve's, and a thread that ends
-    /// first waits for the other's hand-back; on the rigid's and the hybrid's KKT matrices
-    /// the larger share here made a two-thread solve 0.95–0.97 × as long.
+    /// The task whose share of a solve this thread takes when the worker takes the other
+    /// (set by each factorization): the one with more of the factors this thread wrote,
+    /// which its cache still holds (ties: the one with more factors). Measured in the jump
+    /// (`spinejump bench`, the choices alternating at every solve): against task 0 always,
+    /// the larger task on this thread made the hybrid's two-thread solves 0.79–0.83 × as
+    /// long and the rigid's 1.00 × (on both, this thread had factorized the larger task's
+    /// largest subtree); against the larger task, this rule made the rigid's 0.95 × as
+    /// long (on it, the worker factorizes the largest subtree and a share of the many
+    /// small ones, dynamically, so the larger task is not always this thread's).
     solve_lead: usize,
     x: Vec<f64>,
     /// A front's entries of `x` in the top's solve.
@@ -1694,11 +1701,16 @@ fn factor_tree(
     // Every subtree before `first_open` in `handout` is taken (a hint: others may be too).
     let first_open = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
-    let run = |scratch: &mut FrontScratch, i: usize| {
+    // `here`: on this thread (not the worker).
+    let run = |scratch: &mut FrontScratch, i: usize, here: bool| {
         // A job that panics on the worker would leave this thread waiting for its subtree:
         // the guard marks the failure while unwinding (the panic is resumed by `join`).
         let _guard = FailOnUnwind(&failed);
-        let result = job(scratch, &mut locked(&subtrees[i]), i);
+        let result = {
+            let mut factors = locked(&subtrees[i]);
+            factors.on_caller = here;
+            job(scratch, &mut factors, i)
+        };
         match result {
             Ok(()) => done[i].store(true, Ordering::Release),
             Err(_) => failed.store(true, Ordering::Release),
@@ -1715,10 +1727,10 @@ fn factor_tree(
         first_open.fetch_max(found.map_or(handout.len(), |q| q + 1), Ordering::AcqRel);
         found.map(|q| handout[q])
     };
-    let run_open = |scratch: &mut FrontScratch| {
+    let run_open = |scratch: &mut FrontScratch, here: bool| {
         while !failed.load(Ordering::Acquire) {
             let Some(i) = next_open() else { break };
-            run(scratch, i)?;
+            run(scratch, i, here)?;
         }
         Ok(())
     };
@@ -1739,7 +1751,7 @@ fn factor_tree(
                             next_open()
                         };
                         match i {
-                            Some(i) => run(scratch, i)?,
+                            Some(i) => run(scratch, i, true)?,
                             None => std::hint::spin_loop(),
                         }
                     }
@@ -1749,11 +1761,12 @@ fn factor_tree(
             .inspect_err(|_| failed.store(true, Ordering::Release))?;
         }
         // The subtrees that are whole trees (no top above them) may still be open.
-        run_open(scratch)
+        run_open(scratch, true)
     };
     match worker {
         Some(worker) => {
-            let (theirs_result, mine_result) = worker.join(|| run_open(theirs), || walk_top(mine));
+            let (theirs_result, mine_result) =
+                worker.join(|| run_open(theirs, false), || walk_top(mine));
             mine_result.and(theirs_result)
         }
         None => walk_top(mine),
@@ -1827,14 +1840,16 @@ impl Numeric {
                     .map(|c| &*unlocked(c)),
             );
         }
-        let mut stored = |range: &Range<usize>| -> usize {
+        // Per task: (factors this thread wrote, all factors).
+        let mut stored = |range: &Range<usize>| -> (usize, usize) {
             self.subtrees[range.clone()]
                 .iter_mut()
                 .map(|c| {
-                    let store = &unlocked(c).store;
-                    store.l.len() + store.rows.len()
+                    let factors = unlocked(c);
+                    let size = factors.store.l.len() + factors.store.rows.len();
+                    (if factors.on_caller { size } else { 0 }, size)
                 })
-                .sum()
+                .fold((0, 0), |(h, a), (sh, sa)| (h + sh, a + sa))
         };
         self.solve_lead = match sym.task_subtrees.as_slice() {
             [first, second] if stored(second) > stored(first) => 1,
@@ -2385,6 +2400,10 @@ mod tests {
         let mine = order[1].lock().unwrap().clone();
         assert!(mine.len() > count / 2, "this thread took {mine:?}");
         assert_eq!(mine[0], 0);
+        // Each subtree remembers which thread factorized it (the solves follow that).
+        for (i, factors) in subtrees.iter().enumerate() {
+            assert_eq!(locked(factors).on_caller, mine.contains(&i), "subtree {i}");
+        }
         // Failures: of the subtree the chain needs first, and of the top's first front.
         for failing_subtree in [true, false] {
             let begun = AtomicUsize::new(0);
