@@ -41,6 +41,7 @@ use faer::sparse::SymbolicSparseColMatRef;
 use faer::{Accum, MatMut, MatRef, Par, Side};
 
 use super::pairing::paired_amd_order;
+use super::parts::DisjointWrites;
 use super::spinning_worker::SpinningWorker;
 use super::subtree_schedule::{Schedule, TopStep};
 use super::vector_width::with_avx2;
@@ -1871,18 +1872,25 @@ impl Numeric {
     /// the vector, their updates of the top's rows added in task order), then in the top;
     /// backward substitution in the top, then in the tasks.
     fn solve(&mut self, sym: &Symbolic, rhs: &mut [f64], worker: Option<&SpinningWorker>) {
+        // `x` (permuted numbering) holds only the rows the top eliminates; each task keeps
+        // the rows it eliminates in its own `y`, read from and written back to `rhs`
+        // directly (the top's fronts neither read nor write them).
         let x = &mut self.x;
-        x.clear();
-        x.extend(sym.fwd.iter().map(|&old| rhs[old]));
+        x.resize(sym.n, 0.0);
+        for front in self.top.store.fronts() {
+            for &g in &front.rows[..front.ne] {
+                x[g] = rhs[sym.fwd[g]];
+            }
+        }
         let subtrees: Vec<&Sequence> = self.subtrees.iter_mut().map(|c| &*unlocked(c)).collect();
-        // Forward: each task starts from its own rows of `x` and zeros in the top's rows.
+        // Forward: each task starts from its own rows of `rhs` and zeros in the top's rows.
         {
-            let x = &*x;
+            let rhs = &*rhs;
             let _ = run_tasks(worker, &mut self.tasks, self.solve_lead, |t, ws| {
                 ws.y.resize(sym.n, 0.0);
                 let own = &subtrees[sym.task_subtrees[t].clone()];
                 for g in eliminated_rows(own) {
-                    ws.y[g] = x[g];
+                    ws.y[g] = rhs[sym.fwd[g]];
                 }
                 for &g in &ws.top_rows {
                     ws.y[g] = 0.0;
@@ -1893,10 +1901,7 @@ impl Numeric {
                 Ok(())
             });
         }
-        for (ws, range) in self.tasks.iter().zip(&sym.task_subtrees) {
-            for g in eliminated_rows(&subtrees[range.clone()]) {
-                x[g] = ws.y[g];
-            }
+        for ws in &self.tasks {
             for &g in &ws.top_rows {
                 x[g] += ws.y[g];
             }
@@ -1906,24 +1911,27 @@ impl Numeric {
         // Backward: each task reads the top's solved rows and writes only its own.
         {
             let x = &*x;
+            let out = DisjointWrites::new(rhs);
+            let out = &out;
             let _ = run_tasks(worker, &mut self.tasks, self.solve_lead, |t, ws| {
                 let own = &subtrees[sym.task_subtrees[t].clone()];
-                for g in eliminated_rows(own).chain(ws.top_rows.iter().copied()) {
+                for &g in &ws.top_rows {
                     ws.y[g] = x[g];
                 }
                 for factors in own.iter().rev() {
                     backward(&factors.store, &mut ws.y, &mut ws.local);
                 }
+                // The tasks' rows are disjoint, and neither is a row of the top's.
+                for g in eliminated_rows(own) {
+                    out.set(sym.fwd[g], ws.y[g]);
+                }
                 Ok(())
             });
         }
-        for (ws, range) in self.tasks.iter().zip(&sym.task_subtrees) {
-            for g in eliminated_rows(&subtrees[range.clone()]) {
-                x[g] = ws.y[g];
+        for front in self.top.store.fronts() {
+            for &g in &front.rows[..front.ne] {
+                rhs[sym.fwd[g]] = x[g];
             }
-        }
-        for (new, &old) in sym.fwd.iter().enumerate() {
-            rhs[old] = x[new];
         }
     }
 }
