@@ -986,6 +986,9 @@ fn run(
             for i in 0..n {
                 trial_w[i] = it.w[i] + alpha * dw[i];
             }
+            // The barrier function at the trial point, when computed while the helper
+            // thread evaluates (the same call as below, earlier).
+            let mut phi_ahead = None;
             let trial = match kkt.helper() {
                 // The first trial is usually accepted: its Hessian (for the next iteration,
                 // at the multipliers the step then gives) is evaluated on the helper thread
@@ -1003,7 +1006,13 @@ fn run(
                         &mut hess_ahead,
                         &mut c,
                         worker,
-                        &mut || rest = Some(evaluate_except_constraints(nlp, &trial_w)),
+                        &mut || {
+                            let ev = evaluate_except_constraints(nlp, &trial_w);
+                            if let Ok(ev) = &ev {
+                                phi_ahead = Some(barrier.phi(ev.f, &trial_w, mu));
+                            }
+                            rest = Some(ev);
+                        },
                     );
                     let rest = rest.expect("evaluate_beside runs the local evaluation");
                     match beside {
@@ -1027,7 +1036,9 @@ fn run(
                 }
                 Ok(tev) => {
                     let theta_t = norm1(&tev.c);
-                    let phi_t = barrier.phi(tev.f, &trial_w, mu).unwrap_or(f64::NAN);
+                    let phi_t = phi_ahead
+                        .unwrap_or_else(|| barrier.phi(tev.f, &trial_w, mu))
+                        .unwrap_or(f64::NAN);
                     let verdict = if tiny {
                         Some(false)
                     } else {
