@@ -11,7 +11,7 @@
 
 use std::time::{Duration, Instant};
 
-use crate::linear::{Inertia, LinearSolver, LinearSolverError, SymmetricPattern};
+use crate::linear::{Inertia, LinearSolver, LinearSolverError, RowProduct, SymmetricPattern};
 use crate::Settings;
 
 /// The KKT matrix of fixed structure, its factorization and solves with refinement.
@@ -19,6 +19,10 @@ pub(crate) struct Kkt {
     n: usize,
     m: usize,
     pattern: SymmetricPattern,
+    /// `K x` row by row, for the residuals; with the linear solver's second thread the
+    /// rows before `product_split` (half the entries) are this thread's, the rest its.
+    product: RowProduct,
+    product_split: usize,
     hess_pos: Vec<usize>,
     jac_pos: Vec<usize>,
     diag_pos: Vec<usize>,
@@ -91,6 +95,17 @@ impl Kkt {
         let t = Instant::now();
         solver.analyze(&pattern)?;
         let values = vec![0.0; pattern.nnz()];
+        let product = RowProduct::new(&pattern);
+        let entries = |rows: std::ops::Range<usize>| -> usize {
+            rows.map(|i| product.row_entries(&pattern, i)).sum()
+        };
+        let total = entries(0..dim);
+        let mut product_split = 0;
+        let mut before = 0;
+        while product_split < dim && 2 * before < total {
+            before += product.row_entries(&pattern, product_split);
+            product_split += 1;
+        }
         let mut row_used = vec![false; m];
         for &(r, _) in jac_structure {
             row_used[r] = true;
@@ -111,6 +126,8 @@ impl Kkt {
             max_refine: settings.max_refinement_steps,
             residual_ratio_max: settings.residual_ratio_max,
             residual: vec![0.0; dim],
+            product,
+            product_split,
             correction: vec![0.0; dim],
             backup: vec![0.0; dim],
             pattern,
@@ -236,12 +253,28 @@ impl Kkt {
         let kmax = self.values_max;
         let bmax = rhs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let ratio = |kkt: &mut Kkt, sol: &[f64]| -> f64 {
-            kkt.pattern.multiply(&kkt.values, sol, &mut kkt.residual);
-            let mut rmax = 0.0f64;
-            for (r, b) in kkt.residual.iter_mut().zip(rhs) {
-                *r = b - *r;
-                rmax = rmax.max(r.abs());
-            }
+            // `b − K x` of the rows `rows` into `r`; its largest magnitude.
+            let (product, pattern, values) = (&kkt.product, &kkt.pattern, &kkt.values);
+            let part = |rows: std::ops::Range<usize>, r: &mut [f64]| -> f64 {
+                product.rows(pattern, values, sol, rows.clone(), r);
+                let mut rmax = 0.0f64;
+                for (r, b) in r.iter_mut().zip(&rhs[rows]) {
+                    *r = b - *r;
+                    rmax = rmax.max(r.abs());
+                }
+                rmax
+            };
+            let dim = kkt.residual.len();
+            let rmax = match kkt.solver.helper() {
+                Some(worker) => {
+                    let split = kkt.product_split;
+                    let (low, high) = kkt.residual.split_at_mut(split);
+                    let (high_max, low_max) =
+                        worker.join(|| part(split..dim, high), || part(0..split, low));
+                    low_max.max(high_max)
+                }
+                None => part(0..dim, &mut kkt.residual),
+            };
             let xmax = sol.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let denom = kmax * xmax + bmax;
             if denom == 0.0 {

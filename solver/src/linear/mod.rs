@@ -22,6 +22,7 @@ pub use faer_ldlt::{FaerLdlt, Variant};
 pub use multifrontal::{Multifrontal, MultifrontalParams};
 pub use scaling::{ruiz_scaling, Scaled};
 pub use spinning_worker::SpinningWorker;
+use std::ops::Range;
 
 /// The sparsity pattern of a symmetric matrix: its upper triangle (`row <= col`) in
 /// compressed-column form, row indices sorted and unique within each column, every diagonal
@@ -81,39 +82,79 @@ impl SymmetricPattern {
         self.row_idx.len()
     }
 
-    /// `y = A x` for the symmetric matrix with these upper-triangle `values`.
+    /// `y = A x` for the symmetric matrix with these upper-triangle `values` (see
+    /// [`RowProduct`], which a caller multiplying often keeps).
     pub fn multiply(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
-        y.iter_mut().for_each(|v| *v = 0.0);
-        for j in 0..self.dim {
-            // Row j is untouched by the earlier columns (their rows are < j), so its sum is
-            // kept in a register, in the same order as entry by entry into `y[j]` (a chain
-            // through memory otherwise).
-            let xj = x[j];
-            let mut yj = 0.0;
-            let range = self.col_ptr[j]..self.col_ptr[j + 1];
-            let (rows, vals) = (&self.row_idx[range.clone()], &values[range]);
-            match (rows.split_last(), vals.split_last()) {
-                // The diagonal is the column's last entry (rows sorted, `row <= col`): the
-                // loop over the others needs no test.
-                (Some((&last, rows)), Some((&diagonal, vals))) if last == j => {
-                    for (&i, &a) in rows.iter().zip(vals) {
-                        y[i] += a * xj;
-                        yj += a * x[i];
-                    }
-                    yj += diagonal * xj;
-                }
-                _ => {
-                    for (&i, &a) in rows.iter().zip(vals) {
-                        if i == j {
-                            yj += a * xj;
-                        } else {
-                            y[i] += a * xj;
-                            yj += a * x[i];
-                        }
-                    }
+        RowProduct::new(self).rows(self, values, x, 0..self.dim, y);
+    }
+}
+
+/// `y = A x` row by row for a symmetric matrix stored as a [`SymmetricPattern`]'s upper
+/// triangle. Row `i`'s sum needs the entries of column `i` (above the diagonal, and the
+/// diagonal) and those right of the diagonal in row `i`, which this index lists; the rows
+/// are independent, so a caller can split them between threads. Each row's sum is taken in
+/// the order of a sweep over the columns (column `i`'s entries from 0, then the entries of
+/// the later columns one by one), so the bits do not depend on the split.
+#[derive(Debug, Clone)]
+pub struct RowProduct {
+    /// Row `i`'s entries right of the diagonal, `(column, value position)` by increasing
+    /// column, at `right[right_ptr[i]..right_ptr[i + 1]]`.
+    right_ptr: Vec<usize>,
+    right: Vec<(usize, usize)>,
+}
+
+impl RowProduct {
+    pub fn new(pattern: &SymmetricPattern) -> RowProduct {
+        let n = pattern.dim;
+        let mut right_ptr = vec![0usize; n + 1];
+        for (j, window) in pattern.col_ptr.windows(2).enumerate() {
+            for &i in &pattern.row_idx[window[0]..window[1]] {
+                if i != j {
+                    right_ptr[i + 1] += 1;
                 }
             }
-            y[j] += yj;
+        }
+        for i in 0..n {
+            right_ptr[i + 1] += right_ptr[i];
+        }
+        let mut next = right_ptr.clone();
+        let mut right = vec![(0, 0); right_ptr[n]];
+        for (j, window) in pattern.col_ptr.windows(2).enumerate() {
+            for k in window[0]..window[1] {
+                let i = pattern.row_idx[k];
+                if i != j {
+                    right[next[i]] = (j, k);
+                    next[i] += 1;
+                }
+            }
+        }
+        RowProduct { right_ptr, right }
+    }
+
+    /// Entries row `i`'s sum reads (its column's and its right ones): a measure of its
+    /// cost, for splitting the rows.
+    pub fn row_entries(&self, pattern: &SymmetricPattern, i: usize) -> usize {
+        pattern.col_ptr[i + 1] - pattern.col_ptr[i] + self.right_ptr[i + 1] - self.right_ptr[i]
+    }
+
+    /// `y[i - rows.start] = (A x)_i` for the rows `rows` of the matrix with `values`.
+    pub fn rows(
+        &self,
+        pattern: &SymmetricPattern,
+        values: &[f64],
+        x: &[f64],
+        rows: Range<usize>,
+        y: &mut [f64],
+    ) {
+        for (i, yi) in rows.zip(y.iter_mut()) {
+            let column = pattern.col_ptr[i]..pattern.col_ptr[i + 1];
+            let own = pattern.row_idx[column.clone()]
+                .iter()
+                .zip(&values[column])
+                .fold(0.0f64, |sum, (&r, &a)| sum + a * x[r]);
+            *yi = self.right[self.right_ptr[i]..self.right_ptr[i + 1]]
+                .iter()
+                .fold(0.0 + own, |sum, &(j, k)| sum + values[k] * x[j]);
         }
     }
 }
@@ -329,6 +370,69 @@ mod tests {
 
     /// The product equals the dense one, also for a hand-built pattern whose column 1 lacks
     /// its diagonal (the path that tests every row).
+    /// The row-by-row product has the bits of a sweep over the columns that adds each
+    /// entry into both of its rows (the product it replaced), on a pattern with random
+    /// entries and on one with a column without its diagonal, for any split of the rows.
+    #[test]
+    fn row_product_has_the_bits_of_the_column_sweep() {
+        fn column_sweep(p: &SymmetricPattern, values: &[f64], x: &[f64]) -> Vec<f64> {
+            let mut y = vec![0.0; p.dim];
+            for j in 0..p.dim {
+                let mut yj = 0.0;
+                for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                    let i = p.row_idx[k];
+                    if i == j {
+                        yj += values[k] * x[j];
+                    } else {
+                        y[i] += values[k] * x[j];
+                        yj += values[k] * x[i];
+                    }
+                }
+                y[j] += yj;
+            }
+            y
+        }
+        let mut seed = 12345u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let dim = 60;
+        let entries: Vec<(usize, usize)> = (0..400)
+            .map(|_| {
+                (
+                    (next() * dim as f64) as usize,
+                    (next() * dim as f64) as usize,
+                )
+            })
+            .collect();
+        let (random, _) = SymmetricPattern::from_entries(dim, &entries);
+        let gappy = SymmetricPattern {
+            dim: 3,
+            col_ptr: vec![0, 1, 2, 4],
+            row_idx: vec![0, 0, 1, 2],
+        };
+        for p in [random, gappy] {
+            // Magnitudes over many decades, so that the order of the sums shows in the bits.
+            let values: Vec<f64> = (0..p.nnz())
+                .map(|_| (next() - 0.5) * 10f64.powi((next() * 16.0) as i32 - 8))
+                .collect();
+            let x: Vec<f64> = (0..p.dim).map(|_| next() - 0.3).collect();
+            let want = column_sweep(&p, &values, &x);
+            let product = RowProduct::new(&p);
+            for split in [0, p.dim / 3, p.dim] {
+                let mut y = vec![f64::NAN; p.dim];
+                let (low, high) = y.split_at_mut(split);
+                product.rows(&p, &values, &x, 0..split, low);
+                product.rows(&p, &values, &x, split..p.dim, high);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&y), bits(&want), "split at {split}");
+            }
+        }
+    }
+
     #[test]
     fn multiply_matches_the_dense_product() {
         let dense = |p: &SymmetricPattern, v: &[f64]| {
