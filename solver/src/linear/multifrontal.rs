@@ -336,7 +336,8 @@ struct Numeric {
     /// The scratch of this thread (which also factorizes the top) and of the worker.
     scratch: [FrontScratch; 2],
     /// The subtrees' factors, each claimed by one thread during a factorization (see
-    /// [`factor_tree`]); the locks are taken once or twice per subtree and factorization.
+    /// [`factor_tree`]); per factorization a subtree's lock is taken by the thread that
+    /// factorizes it and twice by the top's front that reads its contribution block.
     subtrees: Vec<Mutex<Sequence>>,
     tasks: Vec<TaskSolve>,
     /// The task whose share of a solve this thread takes when the worker takes the other
