@@ -4,7 +4,10 @@
 //! For the nodes reachable from the outputs (walked in id order, which is topological):
 //! - a node used more than once (by other reachable nodes or as an output) becomes one
 //!   `let tK = ...;`, so shared subexpressions are computed once and in dependency order;
-//! - `sin(x)` and `cos(x)` of the same `x` both needed become one `let (sK, cK) = x.sin_cos();`;
+//! - `sin(x)` and `cos(x)` of the same `x` both needed become one
+//!   `let (sK, cK) = crate::model::sin_cos(x);` (the generated crate's per-thread memory of
+//!   `x.sin_cos()`: the functions of one trajectory point share their angles), or
+//!   `x.sin_cos()` for a constant `x`;
 //! - squares and cubes become multiplications of a named base (`t3 * t3`), other integer
 //!   powers `powi`;
 //! - constants are printed as unsuffixed `f64` literals: the exact rational `p/q` is written as
@@ -227,7 +230,12 @@ pub fn emit_kernel(
             n_names += 1;
             let (sn, cn) = (ident("s", k), ident("c", k));
             let literal = x.literal;
-            let call = x.method("sin_cos", quote!()).ts;
+            let call = if literal {
+                x.method("sin_cos", quote!()).ts
+            } else {
+                let v = x.value(Prec::Add);
+                quote!(crate::model::sin_cos(#v))
+            };
             statements.push(quote!(let (#sn, #cn) = #call;));
             exprs[s.0 as usize] = Some(Emitted::atom(quote!(#sn), literal));
             exprs[c.0 as usize] = Some(Emitted::atom(quote!(#cn), literal));
@@ -459,7 +467,10 @@ mod tests {
         let only_sin = g.add(Node::Sin(e)).unwrap();
         let k = emit_kernel(&g, &[only_sin], &bind_xyz).unwrap();
         let r = render(&k);
-        assert!(r.contains("let (s0, c0) = x.sin_cos();"), "{r}");
+        assert!(
+            r.contains("let (s0, c0) = crate::model::sin_cos(x);"),
+            "{r}"
+        );
         assert!(r.contains("(s0 * c0).sin()"), "{r}");
     }
 

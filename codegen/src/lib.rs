@@ -7,7 +7,8 @@
 //! `prettyplease`:
 //! - common-subexpression elimination: one `let` per node used more than once, in
 //!   topological order, shared across all outputs of a function ([`emit`]);
-//! - `sin`/`cos` of one argument computed once with `sin_cos`, squares and cubes as
+//! - `sin`/`cos` of one argument computed once with `sin_cos` (through the generated crate's
+//!   per-thread memory, `crate::model::sin_cos`), squares and cubes as
 //!   products, unsuffixed literals (exact rationals printed as their nearest `f64`);
 //! - byte-identical output for identical input: every map the generator iterates is
 //!   ordered, and names follow emission order;

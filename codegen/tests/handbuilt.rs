@@ -148,7 +148,7 @@ fn module_has_the_promised_items_and_is_deterministic() {
         "pub static INFO: crate::model::ModelInfo",
         "pub struct CartPole;",
         "impl crate::model::Model for CartPole",
-        ".sin_cos()",
+        "crate::model::sin_cos(",
     ] {
         assert!(a.contains(needle), "missing {needle:?} in\n{a}");
     }

@@ -227,3 +227,74 @@ pub mod functions {
     /// Hooke's law `[stiffness * (rest - coordinate)]`. Blocks `Q, spring`.
     pub const SPRING_FORCE: &str = "spring_force";
 }
+
+/// Slots of [`sin_cos`]'s per-thread memory (a power of two).
+const TRIG_SLOTS: usize = 1024;
+
+thread_local! {
+    /// `(x.to_bits(), sin x, cos x)`, direct-mapped by a hash of the bits; every slot holds
+    /// a true entry from the start (`x = +0`).
+    static TRIG: [std::cell::Cell<(u64, f64, f64)>; TRIG_SLOTS] =
+        const { [const { std::cell::Cell::new((0, 0.0, 1.0)) }; TRIG_SLOTS] };
+}
+
+/// `x.sin_cos()`, remembered per thread: the generated functions evaluated at one point of a
+/// trajectory (a node's dynamics, their Jacobian and Hessian, its contact points and joint
+/// torques, the neighbouring interval's dynamics) take the sines and cosines of the same few
+/// angles, and `sin_cos` was about a quarter of the second thread's evaluation of the jump's
+/// Hessian and constraints (perf, session 14). A value found here is the one `x.sin_cos()`
+/// returned for the same bits, so results do not change. Generated code calls it for every
+/// `sin`/`cos` pair of one argument. Measured in `spinejump bench --repeat 9` (three runs
+/// each way, alternating, a temporary switch): the line search's first trial point, whose
+/// Hessian and constraints the second thread evaluates, 80–93 µs against 93–101 µs on the
+/// rigid, 104–118 µs against 112–119 µs on the hybrid.
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    let bits = x.to_bits();
+    let slot =
+        (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - TRIG_SLOTS.trailing_zeros())) as usize;
+    TRIG.with(|memory| {
+        let entry = &memory[slot];
+        let (key, s, c) = entry.get();
+        if key == bits {
+            (s, c)
+        } else {
+            let (s, c) = x.sin_cos();
+            entry.set((bits, s, c));
+            (s, c)
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sin_cos;
+
+    /// The memory gives `f64::sin_cos`'s bits on first use and on repeats, for more values
+    /// than it has slots (so entries are replaced), signed zeros, infinities and NaN.
+    #[test]
+    fn sin_cos_gives_the_bits_of_f64_sin_cos() {
+        let mut xs: Vec<f64> = (0..5000).map(|i| (i as f64 * 0.731).sin() * 40.0).collect();
+        xs.extend([
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            1e300,
+            -1e-300,
+            f64::MIN_POSITIVE,
+        ]);
+        for round in 0..3 {
+            for &x in &xs {
+                let (s, c) = sin_cos(x);
+                let (ws, wc) = x.sin_cos();
+                assert_eq!(
+                    (s.to_bits(), c.to_bits()),
+                    (ws.to_bits(), wc.to_bits()),
+                    "x = {x:e}, round {round}"
+                );
+            }
+        }
+    }
+}

@@ -86,7 +86,7 @@ pub mod pendulum {
     ///
     /// Argument `x` (6 entries) is the concatenation of the blocks `Q = [s, phi]`, then `Qd = [s_dot, phi_dot]`, then `Qdd = [s_ddot, phi_ddot]`. Outputs: `[s, phi]`. Parameters not in `x` come from `p`.
     pub fn dynamics(x: &SVector<f64, 6>, p: &Params) -> SVector<f64, 2> {
-        let (s0, c0) = x[1].sin_cos();
+        let (s0, c0) = crate::model::sin_cos(x[1]);
         SVector::from([
             -p.m * p.l * s0 * (x[3] * x[3]) + x[5] * p.m * p.l * c0 + x[4] * p.m_c
                 + x[4] * p.m,
@@ -96,7 +96,7 @@ pub mod pendulum {
     }
     /// Structural nonzeros of `d dynamics/d x`, in the order of `INFO.functions[0].jacobian` (`(output row, argument column)` pairs). Argument `x` (6 entries) is the concatenation of the blocks `Q = [s, phi]`, then `Qd = [s_dot, phi_dot]`, then `Qdd = [s_ddot, phi_ddot]`.
     pub fn dynamics_jacobian(x: &SVector<f64, 6>, p: &Params) -> SVector<f64, 7> {
-        let (s0, c0) = x[1].sin_cos();
+        let (s0, c0) = crate::model::sin_cos(x[1]);
         let t1 = p.m * p.l * c0;
         SVector::from([
             -p.m * p.l * c0 * (x[3] * x[3]) - x[5] * p.m * p.l * s0,
@@ -114,7 +114,7 @@ pub mod pendulum {
         p: &Params,
         w: &SVector<f64, 2>,
     ) -> SVector<f64, 5> {
-        let (s0, c0) = x[1].sin_cos();
+        let (s0, c0) = crate::model::sin_cos(x[1]);
         SVector::from([
             p.m * p.l * s0 * (x[3] * x[3]) * w[0] - p.m * p.l * p.g * s0 * w[1]
                 - x[4] * p.m * p.l * c0 * w[1] - x[5] * p.m * p.l * c0 * w[0],
@@ -128,12 +128,12 @@ pub mod pendulum {
     ///
     /// Argument `x` (2 entries) is the concatenation of the blocks `Q = [s, phi]`. Outputs: `[bob_x, bob_z]`. Parameters not in `x` come from `p`.
     pub fn points(x: &SVector<f64, 2>, p: &Params) -> SVector<f64, 2> {
-        let (s0, c0) = x[1].sin_cos();
+        let (s0, c0) = crate::model::sin_cos(x[1]);
         SVector::from([x[0] + p.l * s0, -p.l * c0])
     }
     /// Structural nonzeros of `d points/d x`, in the order of `INFO.functions[1].jacobian` (`(output row, argument column)` pairs). Argument `x` (2 entries) is the concatenation of the blocks `Q = [s, phi]`.
     pub fn points_jacobian(x: &SVector<f64, 2>, p: &Params) -> SVector<f64, 3> {
-        let (s0, c0) = x[1].sin_cos();
+        let (s0, c0) = crate::model::sin_cos(x[1]);
         SVector::from([1.0, p.l * c0, p.l * s0])
     }
     /// Lower triangle of `sum_i w[i] d2 points_i/d x2` (one weight per output), structural nonzeros in the order of `INFO.functions[1].hessian` (`row >= col`). Argument `x` (2 entries) is the concatenation of the blocks `Q = [s, phi]`.
@@ -142,7 +142,7 @@ pub mod pendulum {
         p: &Params,
         w: &SVector<f64, 2>,
     ) -> SVector<f64, 1> {
-        let (s0, c0) = x[1].sin_cos();
+        let (s0, c0) = crate::model::sin_cos(x[1]);
         SVector::from([-p.l * s0 * w[0] + p.l * c0 * w[1]])
     }
     /// [kinetic energy, gravity potential, spine spring potential] (J); the spring potential is k (c - rest)^2 / 2, zero without a spine.
@@ -161,7 +161,7 @@ pub mod pendulum {
     }
     /// Structural nonzeros of `d energy/d x`, in the order of `INFO.functions[2].jacobian` (`(output row, argument column)` pairs). Argument `x` (4 entries) is the concatenation of the blocks `Q = [s, phi]`, then `Qd = [s_dot, phi_dot]`.
     pub fn energy_jacobian(x: &SVector<f64, 4>, p: &Params) -> SVector<f64, 4> {
-        let (s0, c0) = x[1].sin_cos();
+        let (s0, c0) = crate::model::sin_cos(x[1]);
         SVector::from([
             -x[2] * x[3] * p.m * p.l * s0,
             x[2] * p.m_c + x[3] * p.m * p.l * c0 + x[2] * p.m,
@@ -175,7 +175,7 @@ pub mod pendulum {
         p: &Params,
         w: &SVector<f64, 3>,
     ) -> SVector<f64, 6> {
-        let (s0, c0) = x[1].sin_cos();
+        let (s0, c0) = crate::model::sin_cos(x[1]);
         SVector::from([
             -x[2] * x[3] * p.m * p.l * c0 * w[0] + p.m * p.l * p.g * c0 * w[1],
             -x[3] * p.m * p.l * s0 * w[0],
