@@ -23,9 +23,12 @@ pub(crate) struct Kkt {
     /// rows before `product_split` (half the entries) are this thread's, the rest its.
     product: RowProduct,
     product_split: usize,
-    hess_pos: Vec<usize>,
-    jac_pos: Vec<usize>,
-    diag_pos: Vec<usize>,
+    /// Entries of the Hessian and the Jacobian structures.
+    n_hess: usize,
+    n_jac: usize,
+    /// The assembly in two halves of the positions (this thread's, the second thread's
+    /// when the linear solver has one): each position gets its terms in the same order.
+    assembly: [AssemblyPart; 2],
     values: Vec<f64>,
     /// `max |values|` of the assembled matrix, for the refinement's residual ratio.
     values_max: f64,
@@ -53,6 +56,84 @@ pub(crate) struct Kkt {
     /// Times the factorization was redone more accurately because refinement could not make a
     /// solve accurate ([`LinearSolver::increase_quality`]).
     quality_increases: usize,
+}
+
+/// A share of the KKT assembly: the positions `range` of the values, and the terms that land
+/// there (`(position, index)` of the Hessian's, the Jacobian's and the primal rows'
+/// diagonal terms, the positions of the constraint rows' `−δ_c`), each list in the order
+/// of the whole assembly.
+#[derive(Default)]
+struct AssemblyPart {
+    range: std::ops::Range<usize>,
+    hess: Vec<(usize, usize)>,
+    jac: Vec<(usize, usize)>,
+    primal: Vec<(usize, usize)>,
+    constraint: Vec<usize>,
+}
+
+impl AssemblyPart {
+    fn new(
+        range: std::ops::Range<usize>,
+        hess_pos: &[usize],
+        jac_pos: &[usize],
+        diag_pos: &[usize],
+        n: usize,
+    ) -> AssemblyPart {
+        let ours = |list: &[usize]| -> Vec<(usize, usize)> {
+            list.iter()
+                .enumerate()
+                .filter(|&(_, p)| range.contains(p))
+                .map(|(k, &p)| (p, k))
+                .collect()
+        };
+        AssemblyPart {
+            hess: ours(hess_pos),
+            jac: ours(jac_pos),
+            primal: ours(&diag_pos[..n]),
+            constraint: diag_pos[n..]
+                .iter()
+                .copied()
+                .filter(|p| range.contains(p))
+                .collect(),
+            range,
+        }
+    }
+
+    /// Assembles the part into `values` (its positions, from `range.start`); returns their
+    /// largest magnitude.
+    #[allow(clippy::too_many_arguments)]
+    fn assemble(
+        &self,
+        values: &mut [f64],
+        hess: &[f64],
+        jac: &[f64],
+        diag: &[f64],
+        delta_w: f64,
+        delta_c: f64,
+    ) -> f64 {
+        let at = self.range.start;
+        values.iter_mut().for_each(|v| *v = 0.0);
+        // `hess` is empty for a zero Hessian.
+        if !hess.is_empty() {
+            for &(p, k) in &self.hess {
+                values[p - at] += hess[k];
+            }
+        }
+        for &(p, k) in &self.jac {
+            values[p - at] += jac[k];
+        }
+        for &(p, i) in &self.primal {
+            values[p - at] += diag[i] + delta_w;
+        }
+        for &p in &self.constraint {
+            values[p - at] -= delta_c;
+        }
+        // A select, not `f64::max` (whose NaN handling costs more); the same value: the
+        // entries are finite or the factorization refuses them.
+        values
+            .iter()
+            .fold(0.0f64, |a, v| if v.abs() > a { v.abs() } else { a })
+    }
 }
 
 /// Parses `SPINEJUMP_DUMP_KKT` (see [`Kkt::dump`]).
@@ -86,20 +167,24 @@ impl Kkt {
         let (pattern, pos) = SymmetricPattern::from_entries(dim, &entries);
         let nh = hess_structure.len();
         let nj = jac_structure.len();
-        let hess_pos = pos[..nh].to_vec();
-        let jac_pos = pos[nh..nh + nj].to_vec();
-        let diag_pos = pos[nh + nj..].to_vec();
+        let (hess_pos, jac_pos, diag_pos) = (&pos[..nh], &pos[nh..nh + nj], &pos[nh + nj..]);
         let mut solver = settings
             .linear_solver
             .build_with(settings.kkt_ordering, settings.parallel_factorization);
         let t = Instant::now();
         solver.analyze(&pattern)?;
         let values = vec![0.0; pattern.nnz()];
+        // The halves split at a column boundary near half the entries.
+        let half = pattern.col_ptr[pattern
+            .col_ptr
+            .partition_point(|&p| 2 * p < pattern.nnz())
+            .min(dim)];
+        let assembly = [
+            AssemblyPart::new(0..half, hess_pos, jac_pos, diag_pos, n),
+            AssemblyPart::new(half..pattern.nnz(), hess_pos, jac_pos, diag_pos, n),
+        ];
         let product = RowProduct::new(&pattern);
-        let entries = |rows: std::ops::Range<usize>| -> usize {
-            rows.map(|i| product.row_entries(&pattern, i)).sum()
-        };
-        let total = entries(0..dim);
+        let total: usize = (0..dim).map(|i| product.row_entries(&pattern, i)).sum();
         let mut product_split = 0;
         let mut before = 0;
         while product_split < dim && 2 * before < total {
@@ -114,9 +199,9 @@ impl Kkt {
         Ok(Kkt {
             n,
             m,
-            hess_pos,
-            jac_pos,
-            diag_pos,
+            n_hess: nh,
+            n_jac: nj,
+            assembly,
             values,
             values_max: 0.0,
             solver,
@@ -156,6 +241,38 @@ impl Kkt {
         self.factorizations
     }
 
+    /// Assembles `[[H + diag + δ_w I, Jᵀ], [J, −δ_c I]]` into `values` (and `values_max`),
+    /// each half of the positions on one thread when the linear solver has a second one.
+    /// `hess` may be empty (a zero Hessian). Measured in the jump (`spinejump bench
+    /// --repeat 9`, a temporary switch alternating with the one-thread scatter at every
+    /// factorization, three runs): 11–14 against 21–24 µs on the rigid, 14–21 against
+    /// 26–35 µs on the hybrid, and the factorization with it 0.97 × as long.
+    fn assemble(&mut self, hess: &[f64], jac: &[f64], diag: &[f64], delta_w: f64, delta_c: f64) {
+        // `hess` is empty for a zero Hessian, else it has an entry per position.
+        debug_assert!(hess.is_empty() || hess.len() == self.n_hess);
+        debug_assert_eq!(jac.len(), self.n_jac);
+        let [first, second] = &self.assembly;
+        let (low, high) = self.values.split_at_mut(second.range.start);
+        let (max_low, max_high) = match self.solver.helper() {
+            Some(worker) => {
+                let (high_max, low_max) = worker.join(
+                    || second.assemble(high, hess, jac, diag, delta_w, delta_c),
+                    || first.assemble(low, hess, jac, diag, delta_w, delta_c),
+                );
+                (low_max, high_max)
+            }
+            None => (
+                first.assemble(low, hess, jac, diag, delta_w, delta_c),
+                second.assemble(high, hess, jac, diag, delta_w, delta_c),
+            ),
+        };
+        self.values_max = if max_high > max_low {
+            max_high
+        } else {
+            max_low
+        };
+    }
+
     /// Assembles `[[H + diag + δ_w I, Jᵀ], [J, −δ_c I]]` and factorizes it.
     /// `hess` may be empty (a zero Hessian).
     pub fn factorize(
@@ -166,28 +283,7 @@ impl Kkt {
         delta_w: f64,
         delta_c: f64,
     ) -> Result<Inertia, LinearSolverError> {
-        self.values.iter_mut().for_each(|v| *v = 0.0);
-        // `hess` is empty for a zero Hessian, else it has an entry per position.
-        debug_assert!(hess.is_empty() || hess.len() == self.hess_pos.len());
-        debug_assert_eq!(jac.len(), self.jac_pos.len());
-        for (&p, h) in self.hess_pos.iter().zip(hess) {
-            self.values[p] += h;
-        }
-        for (&p, j) in self.jac_pos.iter().zip(jac) {
-            self.values[p] += j;
-        }
-        for i in 0..self.n {
-            self.values[self.diag_pos[i]] += diag[i] + delta_w;
-        }
-        for r in 0..self.m {
-            self.values[self.diag_pos[self.n + r]] -= delta_c;
-        }
-        // A select, not `f64::max` (whose NaN handling costs more); the same value: the
-        // entries are finite or the factorization refuses them.
-        self.values_max = self
-            .values
-            .iter()
-            .fold(0.0f64, |a, v| if v.abs() > a { v.abs() } else { a });
+        self.assemble(hess, jac, diag, delta_w, delta_c);
         self.factorizations += 1;
         if let Some((path, call)) = &self.dump {
             if call.is_none_or(|c| c == self.factorizations) {
@@ -608,6 +704,58 @@ mod tests {
 
     /// A 2-variable, 1-constraint KKT matrix: W = diag(1, -1) is indefinite but positive
     /// on the null space of J = [0, 1]; the inertia is right without correction.
+    /// The assembly in two halves of the positions gives the bits of one scatter of the
+    /// Hessian's, the Jacobian's and the diagonal's terms in that order, with duplicate
+    /// entries of either structure and with a zero (empty) Hessian.
+    #[test]
+    fn the_assembly_in_halves_has_the_bits_of_one_scatter() {
+        let (n, m) = (25, 15);
+        let mut seed = 7u64;
+        let mut next = move |k: usize| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as usize % k
+        };
+        let hess_structure: Vec<(usize, usize)> = (0..120).map(|_| (next(n), next(n))).collect();
+        let jac_structure: Vec<(usize, usize)> = (0..80).map(|_| (next(m), next(n))).collect();
+        let s = Settings::default();
+        let mut kkt = Kkt::new(n, m, &hess_structure, &jac_structure, &s).unwrap();
+        let value = |k: usize| (k as f64 * 0.37).sin() * 10f64.powi(k as i32 % 9 - 4);
+        let hess: Vec<f64> = (0..hess_structure.len()).map(value).collect();
+        let jac: Vec<f64> = (0..jac_structure.len()).map(|k| value(k + 500)).collect();
+        let diag: Vec<f64> = (0..n).map(|i| value(i + 900).abs()).collect();
+        let (delta_w, delta_c) = (1e-4, 1e-9);
+        let (_, pos) = {
+            let mut entries = hess_structure.clone();
+            entries.extend(jac_structure.iter().map(|&(r, c)| (n + r, c)));
+            entries.extend((0..n + m).map(|i| (i, i)));
+            SymmetricPattern::from_entries(n + m, &entries)
+        };
+        let (nh, nj) = (hess_structure.len(), jac_structure.len());
+        for hess in [&hess[..], &[]] {
+            let mut want = vec![0.0; kkt.values.len()];
+            for (&p, h) in pos[..nh].iter().zip(hess) {
+                want[p] += h;
+            }
+            for (&p, j) in pos[nh..nh + nj].iter().zip(&jac) {
+                want[p] += j;
+            }
+            for i in 0..n {
+                want[pos[nh + nj + i]] += diag[i] + delta_w;
+            }
+            for r in 0..m {
+                want[pos[nh + nj + n + r]] -= delta_c;
+            }
+            kkt.assemble(hess, &jac, &diag, delta_w, delta_c);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&kkt.values), bits(&want));
+            let max = want.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            assert_eq!(kkt.values_max, max);
+        }
+        assert!(kkt.assembly[0].range.end > 0 && kkt.assembly[1].range.start < kkt.values.len());
+    }
+
     #[test]
     fn inertia_correct_without_perturbation() {
         let s = Settings::default();
