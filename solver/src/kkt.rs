@@ -101,7 +101,6 @@ impl AssemblyPart {
 
     /// Assembles the part into `values` (its positions, from `range.start`); returns their
     /// largest magnitude.
-    #[allow(clippy::too_many_arguments)]
     fn assemble(
         &self,
         values: &mut [f64],

@@ -368,8 +368,6 @@ mod tests {
         assert_eq!(pos, vec![1, 1, 4, 3]);
     }
 
-    /// The product equals the dense one, also for a hand-built pattern whose column 1 lacks
-    /// its diagonal (the path that tests every row).
     /// The row-by-row product has the bits of a sweep over the columns that adds each
     /// entry into both of its rows (the product it replaced), on a pattern with random
     /// entries and on one with a column without its diagonal, for any split of the rows.
@@ -433,6 +431,8 @@ mod tests {
         }
     }
 
+    /// The product equals the dense one, also for a hand-built pattern whose column 1 lacks
+    /// its diagonal.
     #[test]
     fn multiply_matches_the_dense_product() {
         let dense = |p: &SymmetricPattern, v: &[f64]| {
